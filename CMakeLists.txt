@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(strand VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(STRAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(STRAND_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(STRAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(OpenCL REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(TIFF REQUIRED)
+
+# Warnings are errors for Strand's own targets.
+add_library(strand_warnings INTERFACE)
+target_compile_options(strand_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Werror)
+# GCC 12 reports false -Wrestrict positives inside std::string's operator+
+# (GCC bug 105329); keep every other warning fatal.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(strand_warnings INTERFACE -Wno-restrict)
+endif()
+if(STRAND_SANITIZE)
+  target_compile_options(strand_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined)
+  target_link_options(strand_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+
+add_subdirectory(engine)
+add_subdirectory(host)
+if(STRAND_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(STRAND_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,86 @@
+// A pipeline of stages over frames of one size. Each frame slot owns its
+// device images, so with framesInFlight >= 2 frame t+1 computes while the
+// caller consumes frame t. Only the ports the caller names are read back.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "strand/backend.hpp"
+#include "strand/image.hpp"
+#include "strand/stage.hpp"
+
+namespace strand {
+
+struct PipelineOptions {
+  int framesInFlight = 2;
+  int warmupFrames = 3;               // skipped by the latency statistics
+  std::vector<std::string> readback;  // output ports to download
+};
+
+struct FrameResult {
+  std::uint64_t frame = 0;
+  std::map<std::string, Image> outputs;  // one per readback port
+  std::vector<Timing> stageTimes;        // device time of each stage
+  double latencyMs = 0.0;                // submit() to results ready, wall clock
+};
+
+struct LatencyStats {
+  std::string path;  // "image -> port", or a stage name
+  int frames = 0;
+  double medianMs = 0.0;
+  double p90Ms = 0.0;
+  double maxMs = 0.0;
+};
+
+class Pipeline {
+ public:
+  Pipeline(Backend& backend, int width, int height, PipelineOptions options = {});
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  // Appends a stage; its inputs connect to the latest earlier output of the
+  // same name, or to the pipeline input "image".
+  Pipeline& add(std::unique_ptr<Stage> stage);
+
+  // Uploads a 1-channel frame and records every stage. Returns the frame id.
+  // Blocks only when every slot is busy, until the oldest one finishes.
+  std::uint64_t submit(const Image& frame);
+  // Blocks until frame id is done and returns its results (once).
+  FrameResult wait(std::uint64_t id);
+  bool ready(std::uint64_t id);
+
+  // End-to-end latency (per readback path) and per-stage device time,
+  // warm-up frames skipped.
+  std::vector<LatencyStats> latency() const;
+
+  Backend& backend() { return backend_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  struct Slot;
+  void finalize();
+  void collect(Slot& slot);
+  Slot& slotFor(std::uint64_t id);
+
+  Backend& backend_;
+  int width_;
+  int height_;
+  PipelineOptions options_;
+  std::vector<std::unique_ptr<Stage>> stages_;
+  std::vector<std::unique_ptr<Slot>> slots_;
+  std::map<std::string, int> portChannels_;
+  std::map<std::uint64_t, FrameResult> done_;
+  std::uint64_t next_ = 0;
+  bool finalized_ = false;
+  std::vector<std::vector<double>> stageMs_;
+  std::vector<double> latencyMs_;
+};
+
+}  // namespace strand

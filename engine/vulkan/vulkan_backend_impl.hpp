@@ -1,0 +1,32 @@
+// The Vulkan Backend object, shared by create() (which owns its device) and
+// wrap() (which borrows the caller's).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "strand/backend.hpp"
+#include "vulkan/vulkan_device.hpp"
+#include "vulkan/vulkan_program_cache.hpp"
+
+namespace strand::vulkan {
+
+class VulkanBackend final : public Backend {
+ public:
+  explicit VulkanBackend(std::shared_ptr<DeviceContext> context);
+
+  const DeviceInfo& info() const override { return context_->info(); }
+  // Device-local storage buffer; bytes == 0 throws InvalidArgument.
+  Buffer createBuffer(std::size_t bytes) override;
+  std::unique_ptr<CommandList> createCommandList() override;
+  void compile(const std::string& program, const std::string& entry,
+               std::array<std::uint32_t, 2> local) override;
+  std::vector<std::string> programEntries() const override;
+
+ private:
+  std::shared_ptr<DeviceContext> context_;
+  std::shared_ptr<ProgramCache> programs_;
+};
+
+}  // namespace strand::vulkan

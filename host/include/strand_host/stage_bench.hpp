@@ -1,0 +1,40 @@
+// Timing of one stage on one backend, shared by `strand bench` and the
+// bench/ programs. Device time comes from the stage timers (Vulkan
+// timestamps, OpenCL profiling events, steady clock on cpu); wall time is
+// submit-to-results per frame, upload and readback included.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "strand/backend.hpp"
+#include "strand/directional_blur.hpp"
+#include "strand/frangi.hpp"
+#include "strand_host/json.hpp"
+
+namespace strand::host {
+
+struct StageBenchConfig {
+  std::string stage = "frangi";  // frangi | blur | segment (frangi + blur)
+  int width = 640;
+  int height = 480;
+  int frames = 30;   // timed frames
+  int warmup = 3;    // untimed frames first
+  bool wall = false;
+  FrangiParams frangi;
+  BlurParams blur;
+};
+
+struct StageBenchResult {
+  std::string stage, backend, device, timing;
+  int width = 0, height = 0, frames = 0;
+  double medianMs = 0, p90Ms = 0, mpixPerS = 0;
+  Json toJson() const;
+};
+
+StageBenchResult benchStage(Backend& backend, const StageBenchConfig& config);
+
+// Median and 90th percentile of a sample.
+std::pair<double, double> medianP90(std::vector<double> v);
+
+}  // namespace strand::host

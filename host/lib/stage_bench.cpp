@@ -1,0 +1,92 @@
+#include "strand_host/stage_bench.hpp"
+
+#include <algorithm>
+#include <chrono>
+
+#include "strand/convert.hpp"
+#include "strand/error.hpp"
+#include "strand/pipeline.hpp"
+#include "strand/stages.hpp"
+#include "strand_host/synthetic_scene.hpp"
+
+namespace strand::host {
+
+std::pair<double, double> medianP90(std::vector<double> v) {
+  if (v.empty()) return {0.0, 0.0};
+  std::sort(v.begin(), v.end());
+  const std::size_t p90 = std::min(v.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(v.size())));
+  return {v[v.size() / 2], v[p90]};
+}
+
+Json StageBenchResult::toJson() const {
+  Json j = Json::object();
+  j.set("stage", stage)
+      .set("backend", backend)
+      .set("device", device)
+      .set("width", width)
+      .set("height", height)
+      .set("frames", frames)
+      .set("median_ms", medianMs)
+      .set("p90_ms", p90Ms)
+      .set("mpix_per_s", mpixPerS)
+      .set("timing", timing);
+  return j;
+}
+
+StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
+  require(cfg.stage == "frangi" || cfg.stage == "blur" || cfg.stage == "segment", ErrorCode::InvalidArgument,
+          "bench", "unknown stage '" + cfg.stage + "' (expected frangi, blur or segment)");
+  require(cfg.frames >= 1, ErrorCode::InvalidArgument, "bench", "--frames must be at least 1");
+  const Image frame = toGrey(makeSutureScene(cfg.width, cfg.height, 11));
+  PipelineOptions opt;
+  opt.framesInFlight = cfg.wall ? 1 : 2;
+  opt.warmupFrames = cfg.warmup;
+  const bool withBlur = cfg.stage != "frangi";
+  opt.readback = {withBlur ? "blurred_direction" : "vesselness"};
+  if (cfg.wall) opt.readback.push_back("direction");
+  Pipeline p(backend, cfg.width, cfg.height, opt);
+  p.add(makeFrangiStage(cfg.frangi));
+  if (withBlur) p.add(makeDirectionalBlurStage(cfg.blur));
+
+  std::vector<double> samples;
+  const int total = cfg.warmup + cfg.frames;
+  auto record = [&](const FrameResult& r) {
+    if (r.frame < static_cast<std::uint64_t>(cfg.warmup)) return;
+    if (cfg.wall) {
+      samples.push_back(r.latencyMs);
+      return;
+    }
+    double ms = 0;
+    for (const auto& t : r.stageTimes) {
+      if (cfg.stage == "segment" || (cfg.stage == "frangi" && t.label == "frangi") ||
+          (cfg.stage == "blur" && t.label == "directional_blur")) {
+        ms += t.ms;
+      }
+    }
+    samples.push_back(ms);
+  };
+  if (cfg.wall) {
+    for (int i = 0; i < total; ++i) record(p.wait(p.submit(frame)));
+  } else {
+    std::uint64_t prev = p.submit(frame);
+    for (int i = 1; i < total; ++i) {
+      const std::uint64_t id = p.submit(frame);
+      record(p.wait(prev));
+      prev = id;
+    }
+    record(p.wait(prev));
+  }
+  StageBenchResult r;
+  r.stage = cfg.stage;
+  r.backend = toString(backend.kind());
+  r.device = backend.info().name;
+  r.timing = cfg.wall ? "wall" : "device";
+  r.width = cfg.width;
+  r.height = cfg.height;
+  r.frames = static_cast<int>(samples.size());
+  std::tie(r.medianMs, r.p90Ms) = medianP90(samples);
+  r.mpixPerS = r.medianMs > 0 ? cfg.width * static_cast<double>(cfg.height) / (r.medianMs * 1000.0) : 0.0;
+  return r;
+}
+
+}  // namespace strand::host

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every tests/*_test.cpp is one GoogleTest binary; each TEST becomes a ctest.
+file(GLOB STRAND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_library(strand_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/support/synthetic.cpp)
+# Tests reach the engine internals (cpu kernels, per-pixel math) like ncnn's do.
+target_include_directories(strand_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
+target_link_libraries(strand_test_support PUBLIC strand_engine GTest::gtest PRIVATE strand_warnings)
+
+# lavapipe and PoCL run on the CPU: support/test_main.cpp pins their
+# thread counts to the CI machine's two cores and keeps PoCL's kernel cache
+# inside the build tree.
+add_library(strand_test_main STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
+target_link_libraries(strand_test_main PUBLIC GTest::gtest PRIVATE strand_warnings)
+target_compile_definitions(strand_test_main PRIVATE
+  STRAND_TEST_CACHE_DIR="${CMAKE_BINARY_DIR}/pocl-cache"
+  STRAND_BINARY_PATH="$<TARGET_FILE:strand>"
+  STRAND_SOURCE_PATH="${PROJECT_SOURCE_DIR}")
+
+foreach(src IN LISTS STRAND_TEST_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE strand_test_support strand_host strand_test_main strand_warnings)
+  add_dependencies(${name} strand)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,0 +1,184 @@
+// The command line end to end: outputs that read back, and exit code 2 with
+// a one-line error for each kind of bad input.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <sstream>
+
+#include "cpu/cpu_backend.hpp"
+#include "strand/convert.hpp"
+#include "strand/segmentation.hpp"
+#include "strand_host/float_tiff.hpp"
+#include "strand_host/synthetic_scene.hpp"
+#include "support/test_support.hpp"
+
+using namespace strand;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* bin = std::getenv("STRAND_BINARY");
+    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by ctest";
+    binary_ = bin;
+    dir_ = fs::temp_directory_path() / ("strand_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    scene_ = host::makeSutureScene(128, 96, 3);
+    cv::imwrite(path("scene.png"), scene_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  CliRun run(const std::string& args) const {
+    const std::string out = path("stdout.txt"), err = path("stderr.txt");
+    CliRun r;
+    const int status = std::system((binary_ + " " + args + " >" + out + " 2>" + err).c_str());
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream o(out), e(err);
+    std::stringstream so, se;
+    so << o.rdbuf();
+    se << e.rdbuf();
+    r.out = so.str();
+    r.err = se.str();
+    return r;
+  }
+  void expectBadInput(const std::string& args, const std::string& mention) const {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
+    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << "error should mention '" << mention << "': " << r.err;
+  }
+  std::string binary_;
+  fs::path dir_;
+  cv::Mat scene_;
+};
+
+}  // namespace
+
+TEST_F(Cli, FrangiOutputsReadBack) {
+  const CliRun r = run("frangi " + path("scene.png") + " " + path("v.tif") + " --backend cpu --sigmas 1.5,2.5 --dark" +
+                    " --direction " + path("d.tif") + " --scale-out " + path("s.tif"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  // V is a 1-channel float TIFF that OpenCV reads.
+  cv::Mat v = cv::imread(path("v.tif"), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(v.empty());
+  EXPECT_EQ(v.type(), CV_32FC1);
+  FrangiParams p;
+  p.sigmas = {1.5f, 2.5f};
+  p.polarity = Polarity::Dark;
+  auto be = cpu::create();
+  const auto ref = segment(*be, toGrey(scene_), p);
+  EXPECT_EQ(test::maxAbsDiff(fromMat(v), ref.vesselness), 0.0f);
+  const Image d = host::readFloatTiffFile(path("d.tif"));
+  EXPECT_EQ(d.channels(), 2);
+  EXPECT_EQ(test::maxAbsDiff(d, ref.direction), 0.0f);
+  EXPECT_EQ(test::maxAbsDiff(host::readFloatTiffFile(path("s.tif")), ref.scale), 0.0f);
+}
+
+TEST_F(Cli, BlurredDirectionIsWrittenWithBlur) {
+  const CliRun r = run("frangi " + path("scene.png") + " " + path("v.tif") + " --backend cpu --sigma 2 --blur 1.5" +
+                    " --blur-mode tensor --direction " + path("d.tif"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  FrangiParams p;
+  p.sigmas = {2.0f};
+  auto be = cpu::create();
+  const auto ref = segment(*be, toGrey(scene_), p, BlurParams{1.5f, BlurMode::Tensor});
+  EXPECT_EQ(test::maxAbsDiff(host::readFloatTiffFile(path("d.tif")), ref.blurred), 0.0f);
+}
+
+TEST_F(Cli, SixteenBitAndColourInputs) {
+  cv::Mat u16;
+  scene_.convertTo(u16, CV_16U, 257.0);
+  cv::imwrite(path("s16.png"), u16);
+  ASSERT_EQ(run("frangi " + path("s16.png") + " " + path("a.tif") + " --backend cpu").code, 0);
+  ASSERT_EQ(run("frangi " + path("scene.png") + " " + path("b.tif") + " --backend cpu").code, 0);
+  // 8-bit x 257 / 65535 == 8-bit / 255: identical results.
+  EXPECT_LT(test::maxAbsDiff(host::readFloatTiffFile(path("a.tif")), host::readFloatTiffFile(path("b.tif"))), 1e-9f);
+  cv::Mat bgr;
+  cv::cvtColor(scene_, bgr, cv::COLOR_GRAY2BGR);
+  cv::imwrite(path("c.png"), bgr);
+  EXPECT_EQ(run("frangi " + path("c.png") + " " + path("c.tif") + " --backend cpu --channel 1").code, 0);
+}
+
+TEST_F(Cli, BadInputGivesExitCodeTwoAndOneLine) {
+  const std::string in = path("scene.png"), out = path("o.tif");
+  expectBadInput("frangi " + path("missing.png") + " " + out, "no such file");
+  std::ofstream(path("corrupt.png")) << "this is not a png";
+  expectBadInput("frangi " + path("corrupt.png") + " " + out, "cannot read image");
+  expectBadInput("frangi " + in + " /nonexistent-dir/o.tif --backend cpu", "cannot open for writing");
+  expectBadInput("frangi " + in + " " + path("o.png"), ".tif");
+  expectBadInput("frangi " + in + " " + out + " --sigma 0", "sigma");
+  expectBadInput("frangi " + in + " " + out + " --sigma -1", "sigma");
+  expectBadInput("frangi " + in + " " + out + " --sigma 20", "larger than");
+  expectBadInput("frangi " + in + " " + out + " --sigma abc", "expected a number");
+  expectBadInput("frangi " + in + " " + out + " --beta 0", "beta");
+  expectBadInput("frangi " + in + " " + out + " --c -3", "c must be positive");
+  expectBadInput("frangi " + in + " " + out + " --blur 0", "blur sigma");
+  expectBadInput("frangi " + in + " " + out + " --blur-mode tensor", "--blur");
+  expectBadInput("frangi " + in + " " + out + " --bright --dark", "either");
+  expectBadInput("frangi " + in + " " + out + " --frobnicate", "unknown option");
+  expectBadInput("frangi " + in, "expected INPUT and OUTPUT");
+  expectBadInput("frangi " + in + " " + out + " --backend metal", "unknown backend");
+  expectBadInput("frangi " + in + " " + out + " --backend cpu --device no-such-gpu", "no-such-gpu");
+  expectBadInput("frangi " + in + " " + out + " --channel 5", "channel");
+  // Non-finite and unsupported pixel types.
+  cv::Mat nan(40, 40, CV_32F, cv::Scalar(0.5));
+  nan.at<float>(3, 4) = std::numeric_limits<float>::quiet_NaN();
+  cv::imwrite(path("nan.tif"), nan);
+  expectBadInput("frangi " + path("nan.tif") + " " + out + " --backend cpu", "non-finite");
+  cv::Mat f64(40, 40, CV_64F, cv::Scalar(0.5));
+  cv::imwrite(path("f64.tif"), f64);
+  expectBadInput("frangi " + path("f64.tif") + " " + out + " --backend cpu", "unsupported pixel type");
+  expectBadInput("bench frangi --backend cpu --size 0x10 --json", "positive");
+  expectBadInput("bench nothing --backend cpu --json", "unknown stage");
+  expectBadInput("nosuchcommand", "unknown command");
+}
+
+TEST_F(Cli, FallbackOnlyWhenAsked) {
+  // An absent device is an error, unless --fallback is given.
+  expectBadInput("frangi " + path("scene.png") + " " + path("o.tif") + " --backend vulkan --device zzz-none",
+                 "zzz-none");
+  const CliRun r = run("frangi " + path("scene.png") + " " + path("o.tif") +
+                    " --backend vulkan --device zzz-none --fallback");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("fell back to cpu"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, InfoAndBenchPrintJson) {
+  const CliRun info = run("info --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  EXPECT_NE(info.out.find("\"backends\""), std::string::npos);
+  EXPECT_NE(info.out.find("\"subgroup_size\""), std::string::npos);
+  const CliRun b = run("bench frangi --backend cpu --size 96x64 --frames 3 --json");
+  ASSERT_EQ(b.code, 0) << b.err;
+  for (const char* field : {"\"stage\"", "\"backend\"", "\"device\"", "\"width\"", "\"height\"", "\"frames\"",
+                            "\"median_ms\"", "\"p90_ms\"", "\"mpix_per_s\""}) {
+    EXPECT_NE(b.out.find(field), std::string::npos) << field << " in " << b.out;
+  }
+  EXPECT_NE(b.out.find("\"frames\": 3"), std::string::npos) << b.out;
+  const CliRun w = run("bench segment --backend cpu --size 96x64 --frames 2 --wall --json");
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_NE(w.out.find("\"timing\": \"wall\""), std::string::npos) << w.out;
+}
+
+TEST_F(Cli, DemoWritesItsOutputs) {
+  const CliRun r = run("demo --out " + path("demo") + " --frames 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"input.png", "report.md", "report.json", "cpu_vesselness.tif", "cpu_direction.png"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "demo" / f)) << f;
+  }
+}

@@ -1,0 +1,49 @@
+#include "support/test_support.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "strand/device.hpp"
+#include "strand/error.hpp"
+
+namespace strand::test {
+
+std::vector<BackendKind> availableBackends() {
+  std::vector<BackendKind> kinds{BackendKind::Cpu};
+  for (BackendKind k : {BackendKind::Vulkan, BackendKind::OpenCL}) {
+    std::string why;
+    if (!enumerateDevices(k, &why).empty()) {
+      kinds.push_back(k);
+    } else {
+      std::printf("[ note ] %s backend absent: %s\n", toString(k), why.c_str());
+    }
+  }
+  return kinds;
+}
+
+std::unique_ptr<Backend> makeBackend(BackendKind kind, std::string* why) {
+  if (enumerateDevices(kind, why).empty()) return nullptr;
+  DeviceRequest req;
+  req.backend = toString(kind);
+  return createBackend(req);
+}
+
+float maxAbs(const Image& a) {
+  float m = 0.0f;
+  const std::size_t n = a.pixelCount() * static_cast<std::size_t>(a.channels());
+  for (std::size_t i = 0; i < n; ++i) m = std::max(m, std::fabs(a.data()[i]));
+  return m;
+}
+
+float maxAbsDiff(const Image& a, const Image& b) {
+  if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels()) {
+    throw Error(ErrorCode::InvalidImage, "maxAbsDiff", "image shapes differ");
+  }
+  float m = 0.0f;
+  const std::size_t n = a.pixelCount() * static_cast<std::size_t>(a.channels());
+  for (std::size_t i = 0; i < n; ++i) m = std::max(m, std::fabs(a.data()[i] - b.data()[i]));
+  return m;
+}
+
+}  // namespace strand::test

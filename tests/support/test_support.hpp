@@ -1,0 +1,23 @@
+// Shared helpers for the GoogleTest suite: which backends to run, and
+// comparisons between images.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "strand/backend.hpp"
+#include "strand/image.hpp"
+
+namespace strand::test {
+
+// The CPU backend plus every GPU backend whose driver is present here
+// (lavapipe, PoCL in CI). Prints why a backend is absent.
+std::vector<BackendKind> availableBackends();
+// Creates the first device of kind, or returns nullptr and sets *why.
+std::unique_ptr<Backend> makeBackend(BackendKind kind, std::string* why);
+
+float maxAbs(const Image& a);
+float maxAbsDiff(const Image& a, const Image& b);
+
+}  // namespace strand::test
