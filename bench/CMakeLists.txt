@@ -1,1 +1,19 @@
-# filled in later
+# The benchmark programs: strand_bench (the suite behind `make bench`) and
+# strand_microbench (Google Benchmark, cpu backend vs the OpenCV baseline).
+find_package(benchmark REQUIRED)
+
+# The OpenCV-composed Frangi baseline both programs time.
+add_library(strand_bench_baseline STATIC ${CMAKE_CURRENT_SOURCE_DIR}/opencv_baseline.cpp)
+target_include_directories(strand_bench_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(strand_bench_baseline PUBLIC strand_engine PRIVATE strand_warnings)
+
+add_executable(strand_bench ${CMAKE_CURRENT_SOURCE_DIR}/strand_bench.cpp)
+target_link_libraries(strand_bench PRIVATE strand_bench_baseline strand_host strand_warnings)
+# Where bench/skimage_frangi.py lives.
+target_compile_definitions(strand_bench PRIVATE STRAND_BENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+add_executable(strand_microbench ${CMAKE_CURRENT_SOURCE_DIR}/frangi_microbench.cpp)
+target_link_libraries(strand_microbench PRIVATE strand_bench_baseline strand_host benchmark::benchmark
+                                                strand_warnings)
+
+set_target_properties(strand_bench strand_microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -7,7 +7,12 @@
 // target checks.
 //
 //   strand_bench [--out DIR] [--sizes 640x480,1920x1080] [--frames N]
-//                [--backends cpu,vulkan,opencl] [--no-skimage]
+//                [--backends cpu,vulkan,opencl] [--no-skimage] [--in-flight 1|2]
+//
+// Stage times are the stage timers of frames run one at a time (--in-flight
+// 1, the default). With two frames in flight (what host::benchStage and
+// `strand bench` do) the cpu backend runs two frames at once on the same
+// cores, and each frame's timer then also counts the other frame's work.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -31,7 +36,9 @@
 #include "strand/convert.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/pipeline.hpp"
 #include "strand/segmentation.hpp"
+#include "strand/stages.hpp"
 #include "strand_host/args.hpp"
 #include "strand_host/image_io.hpp"
 #include "strand_host/json.hpp"
@@ -76,6 +83,7 @@ struct Row {
   StageBenchResult r;
   std::string error;         // non-empty: the measurement failed
   double filterMs = -1.0;    // opencv baseline: median time in sepFilter2D
+  bool cpuDriver = false;    // a vulkan/opencl device that is a CPU driver (lavapipe, PoCL)
   bool ok() const { return error.empty(); }
 };
 
@@ -89,10 +97,19 @@ std::string sigmaList(const std::vector<float>& s) {
   return out;
 }
 
+// The sigmas column: Frangi's scales, plus the blur's sigma where a blur runs.
+std::string caseSigmas(const std::string& caseId, const std::vector<float>& s);
+
 std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+
+std::string caseSigmas(const std::string& caseId, const std::vector<float>& s) {
+  if (caseId == "blur") return "blur 1.5 (fed by frangi " + sigmaList(s) + ")";
+  if (caseId == "segment") return sigmaList(s) + " + blur 1.5";
+  return sigmaList(s);
 }
 
 std::vector<std::string> splitComma(const std::string& s) {
@@ -109,6 +126,14 @@ std::string shellQuote(const std::string& s) {
   std::string out = "'";
   for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return out + "'";
+}
+
+// The 1-minute load average: other work on the machine skews every number.
+std::string loadAverage() {
+  std::ifstream f("/proc/loadavg");
+  std::string one;
+  f >> one;
+  return one.empty() ? "?" : one;
 }
 
 std::string cpuModel() {
@@ -132,7 +157,7 @@ FramePlan planFor(const strand::DeviceInfo& info, int w, int h, int override) {
   const bool big = static_cast<long>(w) * h > 1'000'000;
   FramePlan p{};
   if (info.backend == strand::BackendKind::Cpu) {
-    p = big ? FramePlan{8, 2} : FramePlan{20, 3};
+    p = big ? FramePlan{10, 2} : FramePlan{20, 3};
   } else if (info.type == strand::DeviceType::Cpu) {
     p = big ? FramePlan{5, 2} : FramePlan{10, 3};
   } else {
@@ -163,12 +188,50 @@ std::string jsonString(const std::string& text, const std::string& key) {
   return text.substr(at + pat.size(), end - at - pat.size());
 }
 
+// host::benchStage with one frame in flight: each frame is submitted after
+// the previous one finished, so a stage timer measures that stage alone.
+StageBenchResult benchSerial(strand::Backend& backend, const StageBenchConfig& cfg) {
+  const strand::Image frame = strand::toGrey(strand::host::makeSutureScene(cfg.width, cfg.height, kSceneSeed));
+  const bool withBlur = cfg.stage != "frangi";
+  strand::PipelineOptions opt;
+  opt.framesInFlight = 1;
+  opt.warmupFrames = cfg.warmup;
+  opt.readback = {withBlur ? "blurred_direction" : "vesselness"};
+  strand::Pipeline p(backend, cfg.width, cfg.height, opt);
+  p.add(strand::makeFrangiStage(cfg.frangi));
+  if (withBlur) p.add(strand::makeDirectionalBlurStage(cfg.blur));
+  std::vector<double> samples;
+  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) {
+    const strand::FrameResult r = p.wait(p.submit(frame));
+    if (i < cfg.warmup) continue;
+    double ms = 0;
+    for (const auto& t : r.stageTimes) {
+      if (cfg.stage == "segment" || (cfg.stage == "frangi" && t.label == "frangi") ||
+          (cfg.stage == "blur" && t.label == "directional_blur")) {
+        ms += t.ms;
+      }
+    }
+    samples.push_back(ms);
+  }
+  StageBenchResult r;
+  r.stage = cfg.stage;
+  r.backend = strand::toString(backend.kind());
+  r.device = backend.info().name;
+  r.timing = "device";
+  r.width = cfg.width;
+  r.height = cfg.height;
+  r.frames = static_cast<int>(samples.size());
+  std::tie(r.medianMs, r.p90Ms) = strand::host::medianP90(samples);
+  r.mpixPerS = r.medianMs > 0 ? cfg.width * static_cast<double>(cfg.height) / (r.medianMs * 1000.0) : 0.0;
+  return r;
+}
+
 class Bench {
  public:
   Bench(fs::path out, std::vector<std::pair<int, int>> sizes, int frames, std::vector<std::string> backends,
-        bool skimage)
+        bool skimage, int inFlight)
       : out_(std::move(out)), sizes_(std::move(sizes)), frames_(frames), backends_(std::move(backends)),
-        skimage_(skimage) {}
+        skimage_(skimage), inFlight_(inFlight) {}
 
   int run();
 
@@ -205,7 +268,9 @@ class Bench {
   int frames_;
   std::vector<std::string> backends_;
   bool skimage_;
+  int inFlight_;
   std::string skimageWhy_;
+  std::string loadBefore_ = loadAverage();
 
   std::vector<std::unique_ptr<strand::Backend>> open_;
   std::vector<std::string> notMeasured_;  // backends or baselines that did not run, and why
@@ -251,6 +316,7 @@ void Bench::benchBackend(strand::Backend& backend, int w, int h) {
     Row row;
     row.caseId = c.id;
     row.sigmas = c.sigmas;
+    row.cpuDriver = backend.info().type == strand::DeviceType::Cpu;
     StageBenchConfig cfg;
     cfg.stage = c.stage;
     cfg.width = w;
@@ -261,7 +327,7 @@ void Bench::benchBackend(strand::Backend& backend, int w, int h) {
     cfg.blur.sigma = 1.5f;
     cfg.blur.mode = strand::BlurMode::Sign;
     try {
-      row.r = strand::host::benchStage(backend, cfg);
+      row.r = inFlight_ == 1 ? benchSerial(backend, cfg) : strand::host::benchStage(backend, cfg);
     } catch (const std::exception& e) {
       row.error = e.what();
       row.r.stage = c.stage;
@@ -411,7 +477,7 @@ std::string Bench::table() const {
     std::string device = r.device;
     if (row.filterMs >= 0) device += fmt("; %.1f ms in sepFilter2D", row.filterMs);
     t += "| " + std::to_string(r.width) + "x" + std::to_string(r.height) + " | " + row.caseId + " | " +
-         sigmaList(row.sigmas) + " | " + r.backend + " | " + device + " | ";
+         caseSigmas(row.caseId, row.sigmas) + " | " + r.backend + " | " + device + " | ";
     if (row.ok()) {
       t += std::to_string(r.frames) + " | " + fmt("%.2f", r.medianMs) + " | " + fmt("%.2f", r.p90Ms) + " | " +
            fmt("%.1f", r.mpixPerS) + " | " + r.timing + " | " + ratio + " |\n";
@@ -480,10 +546,7 @@ std::string Bench::targets() const {
         const Row* gpu = find(c.id, g.backend, sw, sh);
         std::string target = std::to_string(sw) + "x" + std::to_string(sh) + " " + c.id + ": " + g.backend;
         if (gpu) {
-          const bool onCpuDriver = gpu->r.device.find("llvmpipe") != std::string::npos ||
-                                   gpu->r.device.find("pthread") != std::string::npos ||
-                                   gpu->r.device.find("cpu") != std::string::npos;
-          target += std::string(" (") + (onCpuDriver ? g.driver : gpu->r.device.c_str()) + ")";
+          target += std::string(" (") + (gpu->cpuDriver ? g.driver : gpu->r.device.c_str()) + ")";
         }
         target += " within " + fmt("%g", g.limit) + "x of cpu";
         if (cpu && gpu) {
@@ -509,6 +572,9 @@ void Bench::write() const {
     j.set("scales", static_cast<int>(row.sigmas.size()));
     j.set("sigmas", sigmaList(row.sigmas));
     if (row.filterMs >= 0) j.set("filter_median_ms", row.filterMs);
+    if (row.r.backend == "cpu" || row.r.backend == "vulkan" || row.r.backend == "opencl") {
+      j.set("frames_in_flight", inFlight_);
+    }
     if (!row.ok()) j.set("error", row.error);
     arr.push(std::move(j));
   }
@@ -520,9 +586,11 @@ void Bench::write() const {
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M %Z", std::localtime(&now));
   std::string md = "# Strand benchmark\n\n";
   md += std::string("- ") + date + ", " + cpuModel() + ", " + std::to_string(std::thread::hardware_concurrency()) +
-        " hardware threads, OpenCV " + CV_VERSION + "\n";
+        " hardware threads, OpenCV " + CV_VERSION + ", load average " + loadBefore_ + " before / " + loadAverage() +
+        " after, run took " + fmt("%.0f", elapsed()) + " s\n";
   md += "- timing `device`: the stage's own timers (cpu: steady clock around the stage; vulkan: timestamp queries; "
-        "opencl: profiling events), upload and readback excluded. `wall`: steady clock / perf_counter around the "
+        "opencl: profiling events), upload and readback excluded, " +
+        std::to_string(inFlight_) + " frame(s) in flight. `wall`: steady clock / perf_counter around the "
         "computation only.\n";
   md += "- frangi-1: sigma 2; frangi-5: sigmas 1,1.5,2,3,4; blur: directional blur alone (sigma 1.5, sign mode, "
         "fed by frangi sigma 2, only the blur timed); segment: frangi-5 + blur. Synthetic suture scene, seed 11.\n";
@@ -578,22 +646,26 @@ int Bench::run() {
 
 int main(int argc, char** argv) {
   try {
-    strand::host::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends"}, {"no-skimage", "help"});
+    strand::host::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends", "in-flight"}, {"no-skimage", "help"});
     if (args.flag("help") || !args.positional().empty()) {
       std::printf(
           "usage: strand_bench [--out DIR] [--sizes 640x480,1920x1080] [--frames N]\n"
-          "                    [--backends cpu,vulkan,opencl] [--no-skimage]\n");
+          "                    [--backends cpu,vulkan,opencl] [--no-skimage] [--in-flight 1|2]\n");
       return args.flag("help") ? 0 : 2;
     }
     std::vector<std::pair<int, int>> sizes;
     for (const auto& s : splitComma(args.value("sizes", "640x480,1920x1080"))) {
       sizes.push_back(strand::host::parseSize(s));
     }
-    const int frames = args.integer("frames", 0);
-    strand::require(frames >= 0, strand::ErrorCode::InvalidArgument, "--frames", "must be >= 1");
+    const int frames = args.integer("frames", 0);  // 0: per-backend defaults
+    strand::require(!args.value("frames") || frames >= 1, strand::ErrorCode::InvalidArgument, "--frames",
+                    "must be at least 1");
     std::vector<std::string> backends;
     if (auto b = args.value("backends")) backends = splitComma(*b);
-    Bench bench(args.value("out", "out/bench"), sizes, frames, backends, !args.flag("no-skimage"));
+    const int inFlight = args.integer("in-flight", 1);
+    strand::require(inFlight == 1 || inFlight == 2, strand::ErrorCode::InvalidArgument, "--in-flight",
+                    "must be 1 (frames one at a time) or 2 (as strand bench)");
+    Bench bench(args.value("out", "out/bench"), sizes, frames, backends, !args.flag("no-skimage"), inFlight);
     return bench.run();
   } catch (const strand::Error& e) {
     std::fprintf(stderr, "strand_bench: %s\n", e.what());

@@ -3,7 +3,7 @@
 file(GLOB STRAND_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
 add_library(strand_host STATIC ${STRAND_HOST_SOURCES})
 target_include_directories(strand_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(strand_host PUBLIC strand_engine PRIVATE strand_warnings TIFF::TIFF)
+target_link_libraries(strand_host PUBLIC strand_engine Eigen3::Eigen PRIVATE strand_warnings TIFF::TIFF)
 
 add_executable(strand ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
 target_link_libraries(strand PRIVATE strand_host strand_warnings)

@@ -3,11 +3,10 @@ include(GoogleTest)
 
 # Every tests/*_test.cpp is one GoogleTest binary; each TEST becomes a ctest.
 file(GLOB STRAND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_library(strand_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp
-                                      ${CMAKE_CURRENT_SOURCE_DIR}/support/synthetic.cpp)
+add_library(strand_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 # Tests reach the engine internals (cpu kernels, per-pixel math) like ncnn's do.
 target_include_directories(strand_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(strand_test_support PUBLIC strand_engine GTest::gtest PRIVATE strand_warnings)
+target_link_libraries(strand_test_support PUBLIC strand_engine strand_host GTest::gtest PRIVATE strand_warnings)
 
 # lavapipe and PoCL run on the CPU: support/test_main.cpp pins their
 # thread counts to the CI machine's two cores and keeps PoCL's kernel cache
@@ -26,3 +25,16 @@ foreach(src IN LISTS STRAND_TEST_SOURCES)
   add_dependencies(${name} strand)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# strand's Frangi against scikit-image's on bundled photographs
+# (scripts/compare-skimage). Needs scikit-image for /usr/bin/python3
+# (Debian's python3-skimage); the script exits 77, reported as skipped, when
+# it cannot be imported; without /usr/bin/python3 the test is not registered.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME SkimageComparison
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/compare-skimage
+                   --strand $<TARGET_FILE:strand> --out ${CMAKE_BINARY_DIR}/skimage-compare)
+  set_tests_properties(SkimageComparison PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS "skimage")
+else()
+  message(STATUS "SkimageComparison test not registered: /usr/bin/python3 not found")
+endif()

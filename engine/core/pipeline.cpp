@@ -48,7 +48,14 @@ Pipeline& Pipeline::add(std::unique_ptr<Stage> stage) {
 
 void Pipeline::finalize() {
   require(!stages_.empty(), ErrorCode::InvalidArgument, "pipeline", "no stages");
-  portChannels_ = {{"image", 1}};
+  require(!options_.inputs.empty(), ErrorCode::InvalidArgument, "pipeline", "no input ports");
+  portChannels_.clear();
+  for (const auto& in : options_.inputs) {
+    require(in.channels >= 1 && in.channels <= 4, ErrorCode::InvalidArgument, "pipeline",
+            "input '" + in.name + "' must have 1..4 channels");
+    require(portChannels_.emplace(in.name, in.channels).second, ErrorCode::InvalidArgument, "pipeline",
+            "input '" + in.name + "' is declared twice");
+  }
   for (const auto& st : stages_) {
     const StageSpec spec = st->setup();
     for (const auto& in : spec.inputs) {
@@ -84,17 +91,32 @@ void Pipeline::finalize() {
 }
 
 std::uint64_t Pipeline::submit(const Image& frame) {
-  validateImage(frame, 1, "pipeline input");
-  require(frame.width() == width_ && frame.height() == height_, ErrorCode::InvalidImage, "pipeline input",
-          "frame is " + std::to_string(frame.width()) + "x" + std::to_string(frame.height()) +
-              ", pipeline expects " + std::to_string(width_) + "x" + std::to_string(height_));
+  require(options_.inputs.size() == 1, ErrorCode::InvalidArgument, "pipeline",
+          "this pipeline has several inputs: submit one image per input port");
+  return submit(std::map<std::string, Image>{{options_.inputs[0].name, frame}});
+}
+
+std::uint64_t Pipeline::submit(const std::map<std::string, Image>& inputs) {
+  require(inputs.size() == options_.inputs.size(), ErrorCode::InvalidArgument, "pipeline",
+          "expected " + std::to_string(options_.inputs.size()) + " input image(s), got " +
+              std::to_string(inputs.size()));
+  for (const auto& spec : options_.inputs) {
+    auto it = inputs.find(spec.name);
+    require(it != inputs.end(), ErrorCode::InvalidArgument, "pipeline", "no image for input '" + spec.name + "'");
+    const Image& frame = it->second;
+    const std::string what = "pipeline input '" + spec.name + "'";
+    validateImage(frame, spec.channels, what);
+    require(frame.width() == width_ && frame.height() == height_, ErrorCode::InvalidImage, what,
+            "frame is " + std::to_string(frame.width()) + "x" + std::to_string(frame.height()) +
+                ", pipeline expects " + std::to_string(width_) + "x" + std::to_string(height_));
+  }
   if (!finalized_) finalize();
   const std::uint64_t id = next_;
   Slot& slot = *slots_[id % slots_.size()];
   if (slot.busy) collect(slot);
   CommandList& cmd = *slot.commands;
   cmd.reset();
-  cmd.upload(slot.ports.at("image").buffer, frame.data(), frame.bytes());
+  for (const auto& [name, frame] : inputs) cmd.upload(slot.ports.at(name).buffer, frame.data(), frame.bytes());
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     StageContext ctx(backend_, cmd, width_, height_, slot.ports, slot.scratch[i], stages_[i]->name());
     cmd.beginTimer(stages_[i]->name());
@@ -169,7 +191,7 @@ LatencyStats summarize(std::string path, std::vector<double> v) {
 
 std::vector<LatencyStats> Pipeline::latency() const {
   std::vector<LatencyStats> out;
-  for (const auto& port : options_.readback) out.push_back(summarize("image -> " + port, latencyMs_));
+  for (const auto& port : options_.readback) out.push_back(summarize(options_.inputs[0].name + " -> " + port, latencyMs_));
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     out.push_back(summarize("stage " + stages_[i]->name() + " (device)", stageMs_[i]));
   }

@@ -25,6 +25,7 @@ constexpr const char* kUsage =
     "  bench STAGE --backend B --size WxH [--sigmas ...] [--frames N] [--wall] --json\n"
     "      STAGE: frangi | blur | segment (frangi + blur)\n"
     "  demo [--input IMAGE] [--out DIR]   segmentation on every backend, with a report\n"
+    "  eval-blur [--json]                 direction error of the blur modes on synthetic threads\n"
     "\n"
     "exit codes: 0 ok, 2 bad input (one-line error), 1 internal failure\n";
 
@@ -49,6 +50,7 @@ int runCli(int argc, char** argv) {
     if (cmd == "frangi") return cmdFrangi(argc, argv);
     if (cmd == "bench") return cmdBench(argc, argv);
     if (cmd == "demo") return cmdDemo(argc, argv);
+    if (cmd == "eval-blur") return cmdEvalBlur(argc, argv);
     std::fprintf(stderr, "strand: error: unknown command '%s' (try strand --help)\n", cmd.c_str());
     return 2;
   } catch (const Error& e) {

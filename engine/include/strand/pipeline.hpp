@@ -17,6 +17,8 @@
 namespace strand {
 
 struct PipelineOptions {
+  // Ports the caller uploads each frame, with their channel counts.
+  std::vector<PortSpec> inputs{{"image", 1}};
   int framesInFlight = 2;
   int warmupFrames = 3;               // skipped by the latency statistics
   std::vector<std::string> readback;  // output ports to download
@@ -44,13 +46,16 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  // Appends a stage; its inputs connect to the latest earlier output of the
-  // same name, or to the pipeline input "image".
+  // Appends a stage; its inputs connect to the earlier output of the same
+  // name, or to a pipeline input of that name.
   Pipeline& add(std::unique_ptr<Stage> stage);
 
-  // Uploads a 1-channel frame and records every stage. Returns the frame id.
-  // Blocks only when every slot is busy, until the oldest one finishes.
+  // Uploads the frame into the single input port and records every stage.
+  // Returns the frame id. Blocks only when every slot is busy, until the
+  // oldest one finishes.
   std::uint64_t submit(const Image& frame);
+  // The same with one image per input port (e.g. "previous" and "image").
+  std::uint64_t submit(const std::map<std::string, Image>& inputs);
   // Blocks until frame id is done and returns its results (once).
   FrameResult wait(std::uint64_t id);
   bool ready(std::uint64_t id);

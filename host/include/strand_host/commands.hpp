@@ -17,6 +17,7 @@ int cmdInfo(int argc, char** argv);
 int cmdFrangi(int argc, char** argv);
 int cmdBench(int argc, char** argv);
 int cmdDemo(int argc, char** argv);
+int cmdEvalBlur(int argc, char** argv);
 
 // --backend cpu|vulkan|opencl|auto, --device NAME, --fallback.
 extern const std::set<std::string> kBackendOptions;

@@ -1,9 +1,9 @@
-#include "support/synthetic.hpp"
+#include "strand_host/synthetic_lines.hpp"
 
 #include <cmath>
 #include <random>
 
-namespace strand::test {
+namespace strand::host {
 
 Image renderLines(int width, int height, const std::vector<LineSpec>& lines, double background) {
   Image img(width, height, 1, static_cast<float>(background));
@@ -41,4 +41,4 @@ void addNoise(Image& image, double sigma, std::uint32_t seed) {
   for (std::size_t i = 0; i < count; ++i) image.data()[i] += n(rng);
 }
 
-}  // namespace strand::test
+}  // namespace strand::host
