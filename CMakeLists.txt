@@ -16,7 +16,8 @@ option(STRAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(OpenCL REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# calib3d (+ features2d for its blob detector): stereo and mirror calibration.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
 

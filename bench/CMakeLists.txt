@@ -17,3 +17,9 @@ target_link_libraries(strand_microbench PRIVATE strand_bench_baseline strand_hos
                                                 strand_warnings)
 
 set_target_properties(strand_bench strand_microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The stereo device stages (remap, project, deproject, reproject) on every
+# backend next to cv::remap, cv::projectPoints and cv::reprojectImageTo3D.
+add_executable(strand_stereo_bench ${CMAKE_CURRENT_SOURCE_DIR}/stereo_bench.cpp)
+target_link_libraries(strand_stereo_bench PRIVATE strand_host strand_warnings)
+set_target_properties(strand_stereo_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

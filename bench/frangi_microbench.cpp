@@ -37,8 +37,8 @@ std::unique_ptr<strand::Backend> cpuBackend() {
 
 void setPixels(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * kWidth * kHeight);
-  state.counters["Mpix/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * kWidth * kHeight / 1e6,
-                                                benchmark::Counter::kIsRate);
+  state.counters["Mpix/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * kWidth * kHeight / 1e6, benchmark::Counter::kIsRate);
 }
 
 // The engine's way for a stream: one pipeline, one frame in flight, V read back.

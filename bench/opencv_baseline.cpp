@@ -7,7 +7,9 @@
 namespace strand::bench {
 
 namespace {
-cv::Mat taps(const float* p, int n) { return cv::Mat(n, 1, CV_32F, const_cast<float*>(p)).clone(); }
+cv::Mat taps(const float* p, int n) {
+  return cv::Mat(n, 1, CV_32F, const_cast<float*>(p)).clone();
+}
 }  // namespace
 
 BaselineScratch prepareBaseline(const FrangiParams& params) {
@@ -37,7 +39,8 @@ void opencvBaselineFrangi(const cv::Mat& src, const FrangiParams& params, Baseli
   double filter = 0.0;
   for (std::size_t si = 0; si < s.sigmas.size(); ++si) {
     const auto t0 = std::chrono::steady_clock::now();
-    cv::sepFilter2D(src, s.ixx, CV_32F, s.kx[3 * si], s.ky[3 * si], cv::Point(-1, -1), 0.0, cv::BORDER_REFLECT);
+    cv::sepFilter2D(src, s.ixx, CV_32F, s.kx[3 * si], s.ky[3 * si], cv::Point(-1, -1), 0.0,
+                    cv::BORDER_REFLECT);
     cv::sepFilter2D(src, s.ixy, CV_32F, s.kx[3 * si + 1], s.ky[3 * si + 1], cv::Point(-1, -1), 0.0,
                     cv::BORDER_REFLECT);
     cv::sepFilter2D(src, s.iyy, CV_32F, s.kx[3 * si + 2], s.ky[3 * si + 2], cv::Point(-1, -1), 0.0,

@@ -25,7 +25,7 @@ BaselineScratch prepareBaseline(const FrangiParams& params);
 // V of a CV_32FC1 image in [0,1] into v (CV_32FC1, same size): the maximum
 // over the scales. filterMs, when given, receives the time spent in
 // sepFilter2D (the rest is the eigen loop).
-void opencvBaselineFrangi(const cv::Mat& src, const FrangiParams& params, BaselineScratch& scratch, cv::Mat& v,
-                          double* filterMs = nullptr);
+void opencvBaselineFrangi(const cv::Mat& src, const FrangiParams& params, BaselineScratch& scratch,
+                          cv::Mat& v, double* filterMs = nullptr);
 
 }  // namespace strand::bench

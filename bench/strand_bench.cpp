@@ -56,7 +56,7 @@ using strand::host::StageBenchResult;
 
 namespace {
 
-constexpr std::uint32_t kSceneSeed = 11;  // the seed benchStage uses
+constexpr std::uint32_t kSceneSeed = 11;   // the seed benchStage uses
 const char* kPython = "/usr/bin/python3";  // Debian's, with python3-skimage
 
 struct Case {
@@ -81,9 +81,9 @@ struct Row {
   std::string caseId;
   std::vector<float> sigmas;
   StageBenchResult r;
-  std::string error;         // non-empty: the measurement failed
-  double filterMs = -1.0;    // opencv baseline: median time in sepFilter2D
-  bool cpuDriver = false;    // a vulkan/opencl device that is a CPU driver (lavapipe, PoCL)
+  std::string error;       // non-empty: the measurement failed
+  double filterMs = -1.0;  // opencv baseline: median time in sepFilter2D
+  bool cpuDriver = false;  // a vulkan/opencl device that is a CPU driver (lavapipe, PoCL)
   bool ok() const { return error.empty(); }
 };
 
@@ -167,7 +167,9 @@ FramePlan planFor(const strand::DeviceInfo& info, int w, int h, int override) {
   return p;
 }
 
-double median(std::vector<double> v) { return strand::host::medianP90(std::move(v)).first; }
+double median(std::vector<double> v) {
+  return strand::host::medianP90(std::move(v)).first;
+}
 
 // Pulls "key": number out of a flat JSON object (the python script's output).
 std::optional<double> jsonNumber(const std::string& text, const std::string& key) {
@@ -191,7 +193,8 @@ std::string jsonString(const std::string& text, const std::string& key) {
 // host::benchStage with one frame in flight: each frame is submitted after
 // the previous one finished, so a stage timer measures that stage alone.
 StageBenchResult benchSerial(strand::Backend& backend, const StageBenchConfig& cfg) {
-  const strand::Image frame = strand::toGrey(strand::host::makeSutureScene(cfg.width, cfg.height, kSceneSeed));
+  const strand::Image frame =
+      strand::toGrey(strand::host::makeSutureScene(cfg.width, cfg.height, kSceneSeed));
   const bool withBlur = cfg.stage != "frangi";
   strand::PipelineOptions opt;
   opt.framesInFlight = 1;
@@ -230,8 +233,12 @@ class Bench {
  public:
   Bench(fs::path out, std::vector<std::pair<int, int>> sizes, int frames, std::vector<std::string> backends,
         bool skimage, int inFlight)
-      : out_(std::move(out)), sizes_(std::move(sizes)), frames_(frames), backends_(std::move(backends)),
-        skimage_(skimage), inFlight_(inFlight) {}
+      : out_(std::move(out)),
+        sizes_(std::move(sizes)),
+        frames_(frames),
+        backends_(std::move(backends)),
+        skimage_(skimage),
+        inFlight_(inFlight) {}
 
   int run();
 
@@ -283,7 +290,8 @@ class Bench {
 
 void Bench::openBackends() {
   const bool explicitList = !backends_.empty();
-  std::vector<std::string> names = explicitList ? backends_ : std::vector<std::string>{"cpu", "vulkan", "opencl"};
+  std::vector<std::string> names =
+      explicitList ? backends_ : std::vector<std::string>{"cpu", "vulkan", "opencl"};
   for (const std::string& name : names) {
     const strand::BackendKind kind = strand::parseBackendKind(name);
     std::string why;
@@ -359,7 +367,8 @@ void Bench::benchOpenCv(int w, int h, const Case& c) {
     double f = 0;
     const auto t0 = std::chrono::steady_clock::now();
     strand::bench::opencvBaselineFrangi(src, params, scratch, v, &f);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (i >= warmup) {
       total.push_back(ms);
       filter.push_back(f);
@@ -370,8 +379,9 @@ void Bench::benchOpenCv(int w, int h, const Case& c) {
   row.sigmas = c.sigmas;
   row.r.stage = "frangi";
   row.r.backend = "opencv-baseline";
-  row.r.device = std::string("OpenCV ") + CV_VERSION + " sepFilter2D x3 + eigen loop (1 thread), cv threads " +
-                 std::to_string(cv::getNumThreads());
+  row.r.device = std::string("OpenCV ") + CV_VERSION +
+                 " sepFilter2D x3 + eigen loop (1 thread), cv threads " + std::to_string(cv::getNumThreads());
+  // (sepFilter2D runs on the calling thread: its CPU time equals its wall time.)
   row.r.timing = "wall";
   row.r.width = w;
   row.r.height = h;
@@ -385,8 +395,9 @@ void Bench::benchOpenCv(int w, int h, const Case& c) {
 
 void Bench::benchSkimage(int w, int h) {
   const bool big = static_cast<long>(w) * h > 1'000'000;
-  const int runs = big ? 3 : 5;
-  progress(std::to_string(w) + "x" + std::to_string(h) + " frangi-1 skimage (" + std::to_string(runs) + " runs)");
+  const int runs = frames_ > 0 ? frames_ : (big ? 3 : 5);
+  progress(std::to_string(w) + "x" + std::to_string(h) + " frangi-1 skimage (" + std::to_string(runs) +
+           " runs)");
   Row row;
   row.caseId = "frangi-1";
   row.sigmas = kOneScale;
@@ -417,8 +428,8 @@ void Bench::benchSkimage(int w, int h) {
     row.r.medianMs = *med;
     row.r.p90Ms = *p90;
     row.r.mpixPerS = w * static_cast<double>(h) / (*med * 1000.0);
-    row.r.device = "scikit-image " + jsonString(text, "skimage") + " frangi (python " + jsonString(text, "python") +
-                   ", numpy " + jsonString(text, "numpy") + ")";
+    row.r.device = "scikit-image " + jsonString(text, "skimage") + " frangi (python " +
+                   jsonString(text, "python") + ", numpy " + jsonString(text, "numpy") + ")";
   } catch (const std::exception& e) {
     row.error = e.what();
     failed_ = true;
@@ -451,22 +462,24 @@ void Bench::checkBaselineAgreement(int w, int h) {
         maxV = std::max(maxV, static_cast<double>(ref.at(x, y)));
       }
     }
-    notes_.push_back("OpenCV baseline vs cpu backend, sigmas " + sigmaList(sigmas) + " at " + std::to_string(w) +
-                     "x" + std::to_string(h) + ": max |dV| = " + fmt("%.3g", maxDiff) + " (max V " +
-                     fmt("%.3g", maxV) + ")");
+    notes_.push_back("OpenCV baseline vs cpu backend, sigmas " + sigmaList(sigmas) + " at " +
+                     std::to_string(w) + "x" + std::to_string(h) + ": max |dV| = " + fmt("%.3g", maxDiff) +
+                     " (max V " + fmt("%.3g", maxV) + ")");
   }
 }
 
 const Row* Bench::find(const std::string& caseId, const std::string& backend, int w, int h) const {
   for (const Row& r : rows_) {
-    if (r.ok() && r.caseId == caseId && r.r.backend == backend && r.r.width == w && r.r.height == h) return &r;
+    if (r.ok() && r.caseId == caseId && r.r.backend == backend && r.r.width == w && r.r.height == h)
+      return &r;
   }
   return nullptr;
 }
 
 std::string Bench::table() const {
   std::string t =
-      "| size | stage | sigmas | backend | device | frames | median ms | p90 ms | Mpix/s | timing | vs cpu |\n"
+      "| size | stage | sigmas | backend | device | frames | median ms | p90 ms | Mpix/s | timing | vs cpu "
+      "|\n"
       "|---|---|---|---|---|---:|---:|---:|---:|---|---:|\n";
   for (const Row& row : rows_) {
     const auto& r = row.r;
@@ -517,9 +530,8 @@ std::string Bench::targets() const {
     }
   }
   for (const char* id : {"frangi-1", "frangi-5"}) {
-    const std::string target =
-        std::string("640x480 ") + id + ": cpu no slower than OpenCV baseline" +
-        (std::string(id) == "frangi-5" ? " (5 scales; extra)" : "");
+    const std::string target = std::string("640x480 ") + id + ": cpu no slower than OpenCV baseline" +
+                               (std::string(id) == "frangi-5" ? " (5 scales; extra)" : "");
     const Row* cpu = find(id, "cpu", w, h);
     const Row* cv = find(id, "opencv-baseline", w, h);
     if (cpu && cv) {
@@ -529,7 +541,8 @@ std::string Bench::targets() const {
                  " ms (cpu takes " + fmt("%.2fx", ratio) + ")",
              ratio <= 1.0);
     } else {
-      rowFor(target, missing(!have640 ? "640x480 not in --sizes" : "cpu or baseline result missing"), std::nullopt);
+      rowFor(target, missing(!have640 ? "640x480 not in --sizes" : "cpu or baseline result missing"),
+             std::nullopt);
     }
   }
 
@@ -552,11 +565,14 @@ std::string Bench::targets() const {
         if (cpu && gpu) {
           const double ratio = gpu->r.medianMs / cpu->r.medianMs;
           rowFor(target,
-                 g.backend + " " + fmt("%.2f", gpu->r.medianMs) + " ms / cpu " + fmt("%.2f", cpu->r.medianMs) +
-                     " ms = " + fmt("%.2fx", ratio),
+                 g.backend + " " + fmt("%.2f", gpu->r.medianMs) + " ms / cpu " +
+                     fmt("%.2f", cpu->r.medianMs) + " ms = " + fmt("%.2fx", ratio),
                  ratio <= g.limit);
         } else {
-          rowFor(target, missing(!gpu ? g.backend + " result missing" : "cpu result missing"), std::nullopt);
+          rowFor(target,
+                 missing(!gpu ? g.backend + " not run: unavailable, not in --backends, or failed"
+                              : "cpu result missing"),
+                 std::nullopt);
         }
       }
     }
@@ -585,15 +601,22 @@ void Bench::write() const {
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M %Z", std::localtime(&now));
   std::string md = "# Strand benchmark\n\n";
-  md += std::string("- ") + date + ", " + cpuModel() + ", " + std::to_string(std::thread::hardware_concurrency()) +
-        " hardware threads, OpenCV " + CV_VERSION + ", load average " + loadBefore_ + " before / " + loadAverage() +
-        " after, run took " + fmt("%.0f", elapsed()) + " s\n";
-  md += "- timing `device`: the stage's own timers (cpu: steady clock around the stage; vulkan: timestamp queries; "
-        "opencl: profiling events), upload and readback excluded, " +
-        std::to_string(inFlight_) + " frame(s) in flight. `wall`: steady clock / perf_counter around the "
-        "computation only.\n";
-  md += "- frangi-1: sigma 2; frangi-5: sigmas 1,1.5,2,3,4; blur: directional blur alone (sigma 1.5, sign mode, "
-        "fed by frangi sigma 2, only the blur timed); segment: frangi-5 + blur. Synthetic suture scene, seed 11.\n";
+  md += std::string("- ") + date + ", " + cpuModel() + ", " +
+        std::to_string(std::thread::hardware_concurrency()) + " hardware threads, OpenCV " + CV_VERSION +
+        ", load average " + loadBefore_ + " before / " + loadAverage() + " after, run took " +
+        fmt("%.0f", elapsed()) + " s\n";
+  md +=
+      "- timing `device`: the stage's own timers (cpu: steady clock around the stage; vulkan: timestamp "
+      "queries; "
+      "opencl: profiling events), upload and readback excluded, " +
+      std::to_string(inFlight_) +
+      " frame(s) in flight. `wall`: steady clock / perf_counter around the "
+      "computation only.\n";
+  md +=
+      "- frangi-1: sigma 2; frangi-5: sigmas 1,1.5,2,3,4; blur: directional blur alone (sigma 1.5, sign "
+      "mode, "
+      "fed by frangi sigma 2, only the blur timed); segment: frangi-5 + blur. Synthetic suture scene, seed "
+      "11.\n";
   md += "- vs cpu: median / cpu backend's median for the same stage and size (> 1: slower than cpu).\n\n";
   md += table();
   md += "\n## Targets\n\n" + targets();
@@ -621,8 +644,8 @@ int Bench::run() {
     std::fprintf(stderr, "strand_bench: skimage baseline: %s\n", skimageWhy_.c_str());
     notMeasured_.push_back("skimage: " + skimageWhy_);
   }
-  totalSteps_ = static_cast<int>(sizes_.size()) * (static_cast<int>(open_.size() * kCases.size()) + 2 +
-                                                   (skimage_ ? 1 : 0));
+  totalSteps_ = static_cast<int>(sizes_.size()) *
+                (static_cast<int>(open_.size() * kCases.size()) + 2 + (skimage_ ? 1 : 0));
   for (const auto& [w, h] : sizes_) {
     for (auto& b : open_) benchBackend(*b, w, h);
     benchOpenCv(w, h, kCases[0]);
@@ -646,7 +669,8 @@ int Bench::run() {
 
 int main(int argc, char** argv) {
   try {
-    strand::host::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends", "in-flight"}, {"no-skimage", "help"});
+    strand::host::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends", "in-flight"},
+                            {"no-skimage", "help"});
     if (args.flag("help") || !args.positional().empty()) {
       std::printf(
           "usage: strand_bench [--out DIR] [--sizes 640x480,1920x1080] [--frames N]\n"

@@ -105,3 +105,7 @@ target_link_libraries(strand_engine
   PUBLIC ${OpenCV_LIBS} Threads::Threads
   PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen)
 target_include_directories(strand_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# The cpu kernels' per-pixel loops vectorise only when math calls need not set
+# errno and selects may evaluate both sides (no trapping FP). Contraction into
+# FMA stays off so cpu and GPU round every product the same way.
+target_compile_options(strand_engine PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)

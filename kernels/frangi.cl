@@ -19,54 +19,47 @@ inline int reflect_index(int i, int n) {
   return clamp(i, 0, n - 1);
 }
 
-#define MAX_TILE_RADIUS 64
-#define TILE_W 64
-#define TILE_H 4
-#if LOCAL_X == TILE_W && LOCAL_Y <= TILE_H
-#define ROWS_TILED 1
-#else
-#define ROWS_TILED 0
-#endif
+// Each work item computes PIX neighbouring outputs (along x for rows, along
+// y for cols) from a sliding window of registers: one new load per tap
+// instead of PIX (see shaders/frangi.comp).
+#define PIX 4
+#define PIX_COLS 8
 
 __kernel __attribute__((reqd_work_group_size(LOCAL_X, LOCAL_Y, 1)))
 void frangi_rows(__global const float* src, __global const float* taps, __global float* rows,
                  int width, int height, int radius, int tapOffset) {
-  const int lx = get_local_id(0), ly = get_local_id(1);
-  const int x = get_global_id(0), y = get_global_id(1);
-  const int r = radius, n = 2 * r + 1;
-#if ROWS_TILED
-  __local float tile[TILE_H][TILE_W + 2 * MAX_TILE_RADIUS];
-  const int x0 = get_group_id(0) * LOCAL_X;
-  const bool useTile = r <= MAX_TILE_RADIUS;
-  const int yc = min(y, height - 1);
-  if (useTile) {
-    for (int i = lx; i < LOCAL_X + 2 * r; i += LOCAL_X) {
-      tile[ly][i] = src[yc * width + reflect_index(x0 - r + i, width)];
+  const int x0 = get_global_id(0) * PIX, y = get_global_id(1);
+  if (x0 >= width || y >= height) return;
+  const int r = radius, n = 2 * r + 1, base = y * width;
+  float f[PIX];
+  for (int o = 0; o < PIX; ++o) f[o] = src[base + reflect_index(x0 + o + r, width)];
+  float a0[PIX], a1[PIX], a2[PIX];
+  for (int o = 0; o < PIX; ++o) {
+    a0[o] = 0.0f;
+    a1[o] = 0.0f;
+    a2[o] = 0.0f;
+  }
+  for (int j = -r; j <= r; ++j) {
+    const float g0 = taps[tapOffset + j + r];
+    const float g1 = taps[tapOffset + n + j + r];
+    const float g2 = taps[tapOffset + 2 * n + j + r];
+    for (int o = 0; o < PIX; ++o) {
+      a0[o] += f[o] * g0;
+      a1[o] += f[o] * g1;
+      a2[o] += f[o] * g2;
+    }
+    for (int o = PIX - 1; o > 0; --o) f[o] = f[o - 1];
+    f[0] = src[base + reflect_index(x0 - j - 1, width)];
+  }
+  const int plane = width * height;
+  for (int o = 0; o < PIX; ++o) {
+    if (x0 + o < width) {
+      const int i = base + x0 + o;
+      rows[i] = a0[o];
+      rows[plane + i] = a1[o];
+      rows[2 * plane + i] = a2[o];
     }
   }
-  barrier(CLK_LOCAL_MEM_FENCE);
-#else
-  const bool useTile = false;
-  (void)lx;
-  (void)ly;
-#endif
-  if (x >= width || y >= height) return;
-  float a0 = 0.0f, a1 = 0.0f, a2 = 0.0f;
-  for (int j = -r; j <= r; ++j) {
-#if ROWS_TILED
-    const float f = useTile ? tile[ly][lx + r - j] : src[y * width + reflect_index(x - j, width)];
-#else
-    const float f = src[y * width + reflect_index(x - j, width)];
-#endif
-    a0 += f * taps[tapOffset + j + r];
-    a1 += f * taps[tapOffset + n + j + r];
-    a2 += f * taps[tapOffset + 2 * n + j + r];
-  }
-  const int plane = width * height, i = y * width + x;
-  rows[i] = a0;
-  rows[plane + i] = a1;
-  rows[2 * plane + i] = a2;
-  (void)useTile;
 }
 
 __kernel __attribute__((reqd_work_group_size(LOCAL_X, LOCAL_Y, 1)))
@@ -74,29 +67,56 @@ void frangi_cols(__global const float* rows, __global const float* taps, __globa
                  __global uint* maxS, int width, int height, int radius, int tapOffset, float sigma2,
                  int scaleIndex, int computeMax) {
   __local uint groupMax;
-  const int x = get_global_id(0), y = get_global_id(1);
-  const bool inside = x < width && y < height;
+  const int x = get_global_id(0), y0 = get_global_id(1) * PIX_COLS;
+  const bool inside = x < width && y0 < height;
   const bool leader = get_local_id(0) == 0 && get_local_id(1) == 0;
   if (leader) groupMax = 0u;
   barrier(CLK_LOCAL_MEM_FENCE);
   const int r = radius, n = 2 * r + 1, plane = width * height;
   float s = 0.0f;
   if (inside) {
-    float hxx = 0.0f, hxy = 0.0f, hyy = 0.0f;
-    for (int j = -r; j <= r; ++j) {
-      const int o = reflect_index(y - j, height) * width + x;
-      hxx += rows[2 * plane + o] * taps[tapOffset + j + r];
-      hxy += rows[plane + o] * taps[tapOffset + n + j + r];
-      hyy += rows[o] * taps[tapOffset + 2 * n + j + r];
+    float r0[PIX_COLS], r1[PIX_COLS], r2[PIX_COLS];
+    for (int o = 0; o < PIX_COLS; ++o) {
+      const int q = reflect_index(y0 + o + r, height) * width + x;
+      r0[o] = rows[q];
+      r1[o] = rows[plane + q];
+      r2[o] = rows[2 * plane + q];
     }
-    hxx *= sigma2;
-    hxy *= sigma2;
-    hyy *= sigma2;
-    const int i = y * width + x;
-    hess[i] = hxx;
-    hess[plane + i] = hxy;
-    hess[2 * plane + i] = hyy;
-    s = sqrt(hxx * hxx + 2.0f * hxy * hxy + hyy * hyy);
+    float hxx[PIX_COLS], hxy[PIX_COLS], hyy[PIX_COLS];
+    for (int o = 0; o < PIX_COLS; ++o) {
+      hxx[o] = 0.0f;
+      hxy[o] = 0.0f;
+      hyy[o] = 0.0f;
+    }
+    for (int j = -r; j <= r; ++j) {
+      const float g0 = taps[tapOffset + j + r];
+      const float g1 = taps[tapOffset + n + j + r];
+      const float g2 = taps[tapOffset + 2 * n + j + r];
+      for (int o = 0; o < PIX_COLS; ++o) {
+        hxx[o] += r2[o] * g0;
+        hxy[o] += r1[o] * g1;
+        hyy[o] += r0[o] * g2;
+      }
+      for (int o = PIX_COLS - 1; o > 0; --o) {
+        r0[o] = r0[o - 1];
+        r1[o] = r1[o - 1];
+        r2[o] = r2[o - 1];
+      }
+      const int q = reflect_index(y0 - j - 1, height) * width + x;
+      r0[0] = rows[q];
+      r1[0] = rows[plane + q];
+      r2[0] = rows[2 * plane + q];
+    }
+    for (int o = 0; o < PIX_COLS; ++o) {
+      if (y0 + o < height) {
+        const float a = hxx[o] * sigma2, b = hxy[o] * sigma2, c = hyy[o] * sigma2;
+        const int i = (y0 + o) * width + x;
+        hess[i] = a;
+        hess[plane + i] = b;
+        hess[2 * plane + i] = c;
+        s = fmax(s, sqrt(a * a + 2.0f * b * b + c * c));
+      }
+    }
   }
   if (computeMax != 0) {
     // S >= 0, so its float bits order like unsigned integers.

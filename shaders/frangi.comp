@@ -5,9 +5,11 @@
 // entries: rows cols response
 //
 // rows:     src (w*h) -> rows (3 planes: g0, g1, g2 along x), sampled
-//           Gaussian-derivative taps, reflect border.
+//           Gaussian-derivative taps, reflect border; PIX outputs along x
+//           per invocation.
 // cols:     rows -> hess (3 planes: Hxx, Hxy, Hyy, times sigma^2); optional
-//           max of S = |H|_F into maxS[scale] (float bits, atomicMax).
+//           max of S = |H|_F into maxS[scale] (float bits, atomicMax); PIX
+//           outputs along y per invocation.
 // response: hess -> V, V' = v1 V, winning scale (max over scales).
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
@@ -18,12 +20,14 @@ int reflect_index(int i, int n) {
   return clamp(i, 0, n - 1);
 }
 
+// Each invocation computes PIX neighbouring outputs (along x for rows, along
+// y for cols) from a sliding window of registers: one new load per tap
+// instead of PIX, which is what makes the passes fast on real GPUs and on
+// CPU drivers (lavapipe gathers every non-contiguous load).
+#define PIX 4
+#define PIX_COLS 8
+
 #if defined(ENTRY_ROWS)
-// Widest kernel radius that the shared-memory tile holds; wider kernels read
-// global memory directly.
-#define MAX_TILE_RADIUS 64
-#define TILE_W 64
-#define TILE_H 4
 layout(std430, set = 0, binding = 0) readonly buffer Src { float src[]; };
 layout(std430, set = 0, binding = 1) readonly buffer Taps { float taps[]; };
 layout(std430, set = 0, binding = 2) writeonly buffer Rows { float rows[]; };
@@ -33,34 +37,41 @@ layout(push_constant) uniform Params {
   int radius;
   int tapOffset;
 } p;
-shared float tile[TILE_H][TILE_W + 2 * MAX_TILE_RADIUS];
 
 void main() {
-  const int lx = int(gl_LocalInvocationID.x), ly = int(gl_LocalInvocationID.y);
-  const int x = int(gl_GlobalInvocationID.x), y = int(gl_GlobalInvocationID.y);
-  const int r = p.radius, n = 2 * r + 1;
-  const int x0 = int(gl_WorkGroupID.x) * int(gl_WorkGroupSize.x);
-  const bool useTile = r <= MAX_TILE_RADIUS && gl_WorkGroupSize.x == TILE_W && gl_WorkGroupSize.y <= TILE_H;
-  const int yc = min(y, p.height - 1);
-  if (useTile) {
-    for (int i = lx; i < int(gl_WorkGroupSize.x) + 2 * r; i += int(gl_WorkGroupSize.x)) {
-      tile[ly][i] = src[yc * p.width + reflect_index(x0 - r + i, p.width)];
+  const int x0 = int(gl_GlobalInvocationID.x) * PIX, y = int(gl_GlobalInvocationID.y);
+  if (x0 >= p.width || y >= p.height) return;
+  const int r = p.radius, n = 2 * r + 1, base = y * p.width;
+  // f[o] = f(x0 + o - j) for the current tap j, starting at j = -r.
+  float f[PIX];
+  for (int o = 0; o < PIX; ++o) f[o] = src[base + reflect_index(x0 + o + r, p.width)];
+  float a0[PIX], a1[PIX], a2[PIX];
+  for (int o = 0; o < PIX; ++o) {
+    a0[o] = 0.0;
+    a1[o] = 0.0;
+    a2[o] = 0.0;
+  }
+  for (int j = -r; j <= r; ++j) {
+    const float g0 = taps[p.tapOffset + j + r];
+    const float g1 = taps[p.tapOffset + n + j + r];
+    const float g2 = taps[p.tapOffset + 2 * n + j + r];
+    for (int o = 0; o < PIX; ++o) {
+      a0[o] += f[o] * g0;
+      a1[o] += f[o] * g1;
+      a2[o] += f[o] * g2;
+    }
+    for (int o = PIX - 1; o > 0; --o) f[o] = f[o - 1];
+    f[0] = src[base + reflect_index(x0 - j - 1, p.width)];
+  }
+  const int plane = p.width * p.height;
+  for (int o = 0; o < PIX; ++o) {
+    if (x0 + o < p.width) {
+      const int i = base + x0 + o;
+      rows[i] = a0[o];
+      rows[plane + i] = a1[o];
+      rows[2 * plane + i] = a2[o];
     }
   }
-  barrier();
-  if (x >= p.width || y >= p.height) return;
-  float a0 = 0.0, a1 = 0.0, a2 = 0.0;
-  for (int j = -r; j <= r; ++j) {
-    // f(x - j): tile index (x - j) - (x0 - r) = lx + r - j
-    const float f = useTile ? tile[ly][lx + r - j] : src[y * p.width + reflect_index(x - j, p.width)];
-    a0 += f * taps[p.tapOffset + j + r];
-    a1 += f * taps[p.tapOffset + n + j + r];
-    a2 += f * taps[p.tapOffset + 2 * n + j + r];
-  }
-  const int plane = p.width * p.height, i = y * p.width + x;
-  rows[i] = a0;
-  rows[plane + i] = a1;
-  rows[2 * plane + i] = a2;
 }
 #endif
 
@@ -81,29 +92,57 @@ layout(push_constant) uniform Params {
 shared uint groupMax;
 
 void main() {
-  const int x = int(gl_GlobalInvocationID.x), y = int(gl_GlobalInvocationID.y);
-  const bool inside = x < p.width && y < p.height;
+  const int x = int(gl_GlobalInvocationID.x), y0 = int(gl_GlobalInvocationID.y) * PIX_COLS;
+  const bool inside = x < p.width && y0 < p.height;
   const bool leader = gl_LocalInvocationIndex == 0u;
   if (leader) groupMax = 0u;
   barrier();
   const int r = p.radius, n = 2 * r + 1, plane = p.width * p.height;
   float s = 0.0;
   if (inside) {
-    float hxx = 0.0, hxy = 0.0, hyy = 0.0;
-    for (int j = -r; j <= r; ++j) {
-      const int o = reflect_index(y - j, p.height) * p.width + x;
-      hxx += rows[2 * plane + o] * taps[p.tapOffset + j + r];
-      hxy += rows[plane + o] * taps[p.tapOffset + n + j + r];
-      hyy += rows[o] * taps[p.tapOffset + 2 * n + j + r];
+    // r0/r1/r2[o] = plane value at row y0 + o - j, starting at j = -r.
+    float r0[PIX_COLS], r1[PIX_COLS], r2[PIX_COLS];
+    for (int o = 0; o < PIX_COLS; ++o) {
+      const int q = reflect_index(y0 + o + r, p.height) * p.width + x;
+      r0[o] = rows[q];
+      r1[o] = rows[plane + q];
+      r2[o] = rows[2 * plane + q];
     }
-    hxx *= p.sigma2;
-    hxy *= p.sigma2;
-    hyy *= p.sigma2;
-    const int i = y * p.width + x;
-    hess[i] = hxx;
-    hess[plane + i] = hxy;
-    hess[2 * plane + i] = hyy;
-    s = sqrt(hxx * hxx + 2.0 * hxy * hxy + hyy * hyy);
+    float hxx[PIX_COLS], hxy[PIX_COLS], hyy[PIX_COLS];
+    for (int o = 0; o < PIX_COLS; ++o) {
+      hxx[o] = 0.0;
+      hxy[o] = 0.0;
+      hyy[o] = 0.0;
+    }
+    for (int j = -r; j <= r; ++j) {
+      const float g0 = taps[p.tapOffset + j + r];
+      const float g1 = taps[p.tapOffset + n + j + r];
+      const float g2 = taps[p.tapOffset + 2 * n + j + r];
+      for (int o = 0; o < PIX_COLS; ++o) {
+        hxx[o] += r2[o] * g0;
+        hxy[o] += r1[o] * g1;
+        hyy[o] += r0[o] * g2;
+      }
+      for (int o = PIX_COLS - 1; o > 0; --o) {
+        r0[o] = r0[o - 1];
+        r1[o] = r1[o - 1];
+        r2[o] = r2[o - 1];
+      }
+      const int q = reflect_index(y0 - j - 1, p.height) * p.width + x;
+      r0[0] = rows[q];
+      r1[0] = rows[plane + q];
+      r2[0] = rows[2 * plane + q];
+    }
+    for (int o = 0; o < PIX_COLS; ++o) {
+      if (y0 + o < p.height) {
+        const float a = hxx[o] * p.sigma2, b = hxy[o] * p.sigma2, c = hyy[o] * p.sigma2;
+        const int i = (y0 + o) * p.width + x;
+        hess[i] = a;
+        hess[plane + i] = b;
+        hess[2 * plane + i] = c;
+        s = max(s, sqrt(a * a + 2.0 * b * b + c * c));
+      }
+    }
   }
   if (p.computeMax != 0) {
     // S >= 0, so its float bits order like unsigned integers.

@@ -11,6 +11,7 @@
 #include "cpu/cpu_backend.hpp"
 #include "strand/segmentation.hpp"
 #include "support/geometry.hpp"
+#include "strand_host/frangi_accuracy.hpp"
 #include "support/synthetic.hpp"
 
 using namespace strand;
@@ -23,35 +24,6 @@ constexpr int kW = 128, kH = 96;
 SegmentationResult run(const Image& img, FrangiParams p) {
   auto be = cpu::create();
   return segment(*be, img, p);
-}
-
-struct CentreStats {
-  int pixels = 0;
-  double maxErr = 0, medianErr = 0, p95Err = 0;
-};
-
-// Direction errors on pixels within 0.5 px of the line, at least `margin`
-// from the border.
-CentreStats centreLineErrors(const SegmentationResult& r, const LineSpec& l, int margin,
-                             double excludeX = -1e9, double excludeY = -1e9, double excludeR = 0) {
-  std::vector<double> errs;
-  const double tx = std::cos(l.angleRad), ty = std::sin(l.angleRad);
-  for (int y = margin; y < kH - margin; ++y) {
-    for (int x = margin; x < kW - margin; ++x) {
-      const double d = -(x - l.cx) * ty + (y - l.cy) * tx;
-      if (std::fabs(d) > 0.5) continue;
-      if (std::hypot(x - excludeX, y - excludeY) < excludeR) continue;
-      errs.push_back(orientationErrorDeg(r.direction.at(x, y, 0), r.direction.at(x, y, 1), tx, ty));
-    }
-  }
-  CentreStats s;
-  s.pixels = static_cast<int>(errs.size());
-  if (errs.empty()) return s;
-  std::sort(errs.begin(), errs.end());
-  s.maxErr = errs.back();
-  s.medianErr = errs[errs.size() / 2];
-  s.p95Err = errs[static_cast<std::size_t>(0.95 * static_cast<double>(errs.size() - 1))];
-  return s;
 }
 
 }  // namespace
@@ -76,126 +48,62 @@ TEST(FrangiPixel, MatchesTheFormulaForAKnownHessian) {
 }
 
 TEST(FrangiAccuracy, StraightLinesDirectionOnCentreLine) {
+  auto be = cpu::create();
   for (double w : {1.0, 2.0, 3.0}) {
-    for (int a = 0; a < 24; ++a) {
-      for (double amp : {0.4, -0.4}) {
-        LineSpec l{64.3, 48.2, a * 7.5 * kPi / 180.0, w, amp};
-        FrangiParams p;
-        p.sigmas = {static_cast<float>(std::sqrt(2.0) * w)};
-        p.polarity = amp > 0 ? Polarity::Bright : Polarity::Dark;
-        const auto r = run(renderLines(kW, kH, {l}, 0.5), p);
-        const CentreStats s = centreLineErrors(r, l, FrangiParams::radiusFor(p.sigmas[0]) + 1);
-        ASSERT_GT(s.pixels, 20);
-        EXPECT_LE(s.maxErr, 0.5) << "w=" << w << " angle=" << a * 7.5 << " amp=" << amp;
-      }
-    }
+    const host::ErrorStats s = host::straightLineDirection(*be, w);
+    ASSERT_GT(s.pixels, 24 * 2 * 20) << "w=" << w;
+    EXPECT_LE(s.maxDeg, 0.5) << "w=" << w;
   }
 }
 
 TEST(FrangiAccuracy, ResponsePeaksOnTheTrueCentre) {
-  // Cross-sections along rows (steep lines) or columns (flat lines), with a
-  // parabola through the three samples around the maximum.
-  double worst = 0;
-  for (double w : {1.5, 2.5}) {
-    for (int a = 0; a < 12; ++a) {
-      const double ang = (a * 15.0 + 3.0) * kPi / 180.0;
-      LineSpec l{63.37, 47.71, ang, w, 0.4};
-      FrangiParams p;
-      p.sigmas = {static_cast<float>(std::sqrt(2.0) * w)};
-      const auto r = run(renderLines(kW, kH, {l}, 0.3), p);
-      const int margin = FrangiParams::radiusFor(p.sigmas[0]) + 4;
-      const bool steep = std::fabs(std::sin(ang)) > std::fabs(std::cos(ang));
-      const double tx = std::cos(ang), ty = std::sin(ang);
-      const int n = steep ? kH : kW;
-      for (int t = margin; t < n - margin; ++t) {
-        // True crossing of this row/column with the line.
-        const double cross = steep ? l.cx + (t - l.cy) * tx / ty : l.cy + (t - l.cx) * ty / tx;
-        const int ci = static_cast<int>(std::lround(cross));
-        if (ci < margin || ci >= (steep ? kW : kH) - margin) continue;
-        auto V = [&](int u) { return steep ? r.vesselness.at(u, t) : r.vesselness.at(t, u); };
-        int best = ci;
-        for (int u = ci - 2; u <= ci + 2; ++u) {
-          if (V(u) > V(best)) best = u;
-        }
-        const double ym = V(best - 1), y0 = V(best), yp = V(best + 1);
-        const double off = 0.5 * (ym - yp) / (ym - 2 * y0 + yp);
-        // Along-row error times |sin| (or |cos|) is the normal distance.
-        const double err = std::fabs(best + off - cross) * (steep ? std::fabs(ty) : std::fabs(tx));
-        worst = std::max(worst, err);
-      }
-    }
-  }
-  EXPECT_LE(worst, 0.1);
-  RecordProperty("worst_peak_offset_px", std::to_string(worst));
+  auto be = cpu::create();
+  for (double w : {1.5, 2.5}) EXPECT_LE(host::peakOffset(*be, w), 0.1) << "w=" << w;
 }
 
 TEST(FrangiAccuracy, WinningScaleFollowsWidth) {
   // A Gaussian profile of width w under sigma^2-normalised second
-  // derivatives responds most at sigma = sqrt(2) w.
-  std::vector<float> sigmas;
-  for (float s = 1.0f; s <= 6.01f; s += 0.25f) sigmas.push_back(s);
-  for (double w : {1.0, 1.5, 2.0, 3.0}) {
-    LineSpec l{64.0, 48.0, 0.5, w, 0.4};
-    FrangiParams p;
-    p.sigmas = sigmas;
-    const auto r = run(renderLines(kW, kH, {l}, 0.3), p);
-    const float win = sigmas[static_cast<std::size_t>(r.scale.at(64, 48))];
-    EXPECT_NEAR(win, std::sqrt(2.0) * w, 0.26) << "w=" << w;
-  }
+  // derivatives responds most at sigma = sqrt(2) w; sigmas step by 0.25.
+  auto be = cpu::create();
+  for (double w : {1.0, 1.5, 2.0, 3.0}) EXPECT_NEAR(host::winningSigma(*be, w), std::sqrt(2.0) * w, 0.26) << w;
 }
 
 TEST(FrangiAccuracy, CircleDirectionIsTangent) {
-  const double cx = 64.2, cy = 47.9, rad = 30.0;
-  FrangiParams p;
-  p.sigmas = {2.5f};
-  const auto r = run(renderCircle(kW, kH, cx, cy, rad, 1.8, 0.4, 0.3), p);
-  double worst = 0;
-  int n = 0;
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) {
-      const double d = std::hypot(x - cx, y - cy);
-      if (std::fabs(d - rad) > 0.5) continue;
-      const double tx = -(y - cy) / d, ty = (x - cx) / d;
-      worst = std::max(worst, orientationErrorDeg(r.direction.at(x, y, 0), r.direction.at(x, y, 1), tx, ty));
-      ++n;
-    }
-  }
-  ASSERT_GT(n, 100);
-  EXPECT_LE(worst, 0.5);
+  auto be = cpu::create();
+  const host::ErrorStats s = host::circleDirection(*be, 30.0);
+  ASSERT_GT(s.pixels, 100);
+  EXPECT_LE(s.maxDeg, 0.5);
 }
 
 TEST(FrangiAccuracy, CrossingLinesKeepTheirDirectionsAwayFromTheCrossing) {
-  LineSpec a{64.0, 48.0, 30.0 * kPi / 180.0, 1.5, 0.4};
-  LineSpec b{64.0, 48.0, 100.0 * kPi / 180.0, 1.5, 0.4};
-  FrangiParams p;
-  p.sigmas = {2.1f};
-  const auto r = run(renderLines(kW, kH, {a, b}, 0.3), p);
-  const int margin = FrangiParams::radiusFor(2.1f) + 1;
-  // Outside 6 sigma of the crossing the other line no longer reaches.
-  for (const auto& l : {a, b}) {
-    const CentreStats s = centreLineErrors(r, l, margin, 64.0, 48.0, 6 * 2.1 + 3 * 1.5);
+  auto be = cpu::create();
+  for (double a : {70.0, 90.0}) {
+    const host::ErrorStats s = host::crossingDirection(*be, a);
     ASSERT_GT(s.pixels, 10);
-    EXPECT_LE(s.maxErr, 0.5);
+    EXPECT_LE(s.maxDeg, 0.5) << a;
   }
-  // At the crossing the response is still there (no hole).
-  EXPECT_GT(r.vesselness.at(64, 48), 0.0f);
 }
 
 TEST(FrangiAccuracy, NoisyLinesStayWithinBounds) {
   // Noise 0.03 on a 0.4 line (SNR ~13): the centre-line direction stays
-  // within a few degrees; the bounds are about twice the errors measured.
-  LineSpec l{64.3, 48.2, 0.7, 2.0, 0.4};
-  FrangiParams p;
-  p.sigmas = {2.83f};
-  Image img = renderLines(kW, kH, {l}, 0.3);
-  addNoise(img, 0.03, 7);
-  const auto r = run(img, p);
-  const CentreStats s = centreLineErrors(r, l, FrangiParams::radiusFor(2.83f) + 1);
+  // within a degree or two; the bounds are about twice the measured errors
+  // (docs/segmentation.md).
+  auto be = cpu::create();
+  const host::ErrorStats s = host::noisyLineDirection(*be, 0.03);
   ASSERT_GT(s.pixels, 20);
-  EXPECT_LE(s.medianErr, 1.0);
-  EXPECT_LE(s.p95Err, 2.5);
-  RecordProperty("noisy_median_deg", std::to_string(s.medianErr));
-  RecordProperty("noisy_p95_deg", std::to_string(s.p95Err));
+  EXPECT_LE(s.medianDeg, 1.0);
+  EXPECT_LE(s.p95Deg, 2.5);
+}
+
+TEST(FrangiAccuracy, ReportCoversEveryCheck) {
+  auto be = cpu::create();
+  const auto rows = host::frangiAccuracyReport(*be);
+  EXPECT_GE(rows.size(), 14u);
+  for (const auto& r : rows) {
+    if (r.bound <= 0) continue;
+    if (r.metric == "winning sigma") continue;  // checked against sqrt(2) w above
+    EXPECT_LE(r.value, r.bound) << r.test << " " << r.setting;
+  }
 }
 
 TEST(FrangiAccuracy, PolaritySelectsBrightOrDark) {

@@ -5,6 +5,7 @@
 
 #include "core/blur_math.hpp"
 #include "cpu/cpu_backend.hpp"
+#include "cpu/simd.hpp"
 
 namespace strand::cpu {
 namespace {
@@ -33,6 +34,20 @@ PaddedField pad(const float* src, int w, int h, int r) {
     }
   }
   return p;
+}
+
+// One window tap for a whole row of pixels (the loop over x vectorises).
+STRAND_CPU_HOT void signTapRow(int w, float g, const float* __restrict nx, const float* __restrict ny,
+                               float* __restrict vx, float* __restrict vy) {
+  for (int x = 0; x < w; ++x) signAccumulate(vx[x], vy[x], nx[x], ny[x], g);
+}
+
+STRAND_CPU_HOT void tensorTapRow(int w, float g, const float* __restrict nx, const float* __restrict ny,
+                                 float* __restrict vx, float* __restrict vy) {
+  for (int x = 0; x < w; ++x) {
+    vx[x] += g * nx[x];
+    vy[x] += g * ny[x];
+  }
 }
 
 }  // namespace
@@ -77,12 +92,9 @@ void directionalBlur(const float* src, float* dst, int w, int h, const BlurParam
           const float* ny = f.y.data() + off;
           if (params.mode == BlurMode::Sign) {
             if (l == 0 && s == 0) continue;
-            for (int x = 0; x < w; ++x) signAccumulate(vx[x], vy[x], nx[x], ny[x], g);
+            signTapRow(w, g, nx, ny, vx.data(), vy.data());
           } else {
-            for (int x = 0; x < w; ++x) {
-              vx[x] += g * nx[x];
-              vy[x] += g * ny[x];
-            }
+            tensorTapRow(w, g, nx, ny, vx.data(), vy.data());
           }
         }
       }

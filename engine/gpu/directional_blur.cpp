@@ -5,6 +5,10 @@
 
 namespace strand::gpu {
 
+// Pixels per invocation along x: PIX in shaders/directional_blur.comp and
+// kernels/directional_blur.cl.
+constexpr int kPix = 4;
+
 void encodeDirectionalBlur(StageContext& ctx, const BlurParams& params) {
   const int w = ctx.width(), h = ctx.height();
   const std::vector<float> window = makeBlurWindow(params.sigma);
@@ -15,7 +19,7 @@ void encodeDirectionalBlur(StageContext& ctx, const BlurParams& params) {
              params.mode == BlurMode::Sign ? "sign" : "tensor",
              {ctx.input("direction").buffer, win, ctx.output("blurred_direction").buffer},
              {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(BlurParams::radiusFor(params.sigma))},
-             {static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)},
+             {static_cast<std::uint32_t>((w + kPix - 1) / kPix), static_cast<std::uint32_t>(h)},
              {16, 16}};
   cmd.dispatch(d);
   cmd.barrier();

@@ -7,6 +7,11 @@
 
 namespace strand::gpu {
 
+// Outputs per invocation of the rows (along x) and cols (along y) entries:
+// PIX and PIX_COLS in shaders/frangi.comp and kernels/frangi.cl.
+constexpr int kPix = 4;
+constexpr int kPixCols = 8;
+
 void encodeFrangi(StageContext& ctx, const FrangiParams& params) {
   const int w = ctx.width(), h = ctx.height();
   const auto u = [](int v) { return static_cast<std::uint32_t>(v); };
@@ -37,13 +42,13 @@ void encodeFrangi(StageContext& ctx, const FrangiParams& params) {
     const float sigma = params.sigmas[si];
     Dispatch rowsD{"frangi", "rows", {src.buffer, tapBuf, rows},
                    {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(radii[si]), ScalarArg::i32(offsets[si])},
-                   {u(w), u(h)}, {64, 4}};
+                   {u((w + kPix - 1) / kPix), u(h)}, {16, 16}};
     cmd.dispatch(rowsD);
     cmd.barrier();
     Dispatch colsD{"frangi", "cols", {rows, tapBuf, hess, maxS},
                    {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(radii[si]), ScalarArg::i32(offsets[si]),
                     ScalarArg::f32(sigma * sigma), ScalarArg::i32(scaleIndex), ScalarArg::i32(params.cAuto ? 1 : 0)},
-                   {u(w), u(h)}, {16, 16}};
+                   {u(w), u((h + kPixCols - 1) / kPixCols)}, {16, 16}};
     cmd.dispatch(colsD);
     cmd.barrier();
     Dispatch respD{"frangi", "response", {hess, maxS, vessel.buffer, dir.buffer, scale.buffer},

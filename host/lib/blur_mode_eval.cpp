@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 
+#include "strand_host/orientation.hpp"
 #include "strand/device.hpp"
 #include "strand/segmentation.hpp"
 #include "strand_host/synthetic_lines.hpp"
@@ -29,12 +30,6 @@ struct Scene {
   Image image;
   std::vector<Truth> truth;  // kW * kH
 };
-
-double orientationErr(double ax, double ay, double bx, double by) {
-  const double na = std::hypot(ax, ay), nb = std::hypot(bx, by);
-  if (na == 0 || nb == 0) return 90.0;
-  return std::acos(std::min(1.0, std::fabs(ax * bx + ay * by) / (na * nb))) * 180.0 / kPi;
-}
 
 Scene lines(const std::string& name, const std::vector<LineSpec>& ls, bool crossing) {
   Scene s{name, renderLines(kW, kH, ls, 0.3), std::vector<Truth>(kW * kH)};
@@ -119,7 +114,7 @@ std::vector<BlurEvalRow> evaluateBlurModes() {
             const std::string region = t.crossingDist > 1e8  ? "centre line"
                                        : t.crossingDist < 10 ? "near crossing"
                                                              : "away from crossing";
-            errs[region].push_back(orientationErr(dir.at(x, y, 0), dir.at(x, y, 1), t.tx, t.ty));
+            errs[region].push_back(orientationErrorDeg(dir.at(x, y, 0), dir.at(x, y, 1), t.tx, t.ty));
           }
         }
         for (auto& [region, e] : errs) {

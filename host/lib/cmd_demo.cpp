@@ -16,6 +16,7 @@
 #include "strand_host/commands.hpp"
 #include "strand_host/image_io.hpp"
 #include "strand_host/json.hpp"
+#include "strand_host/orientation.hpp"
 #include "strand_host/stage_bench.hpp"
 #include "strand_host/synthetic_scene.hpp"
 
@@ -28,12 +29,6 @@ struct BackendRun {
   double frangiMs = 0, blurMs = 0, latencyMedian = 0, latencyP90 = 0;
   double maxDvRel = 0, maxDirDeg = 0;
 };
-
-double orientationDeg(float ax, float ay, float bx, float by) {
-  const double na = std::hypot(ax, ay), nb = std::hypot(bx, by);
-  if (na == 0 || nb == 0) return 0;
-  return std::acos(std::min(1.0, std::fabs(ax * bx + ay * by) / (na * nb))) * 180.0 / 3.14159265358979;
-}
 
 }  // namespace
 
@@ -122,7 +117,7 @@ int cmdDemo(int argc, char** argv) {
       for (int x = 0; x < v.width(); ++x) {
         run.maxDvRel = std::max(run.maxDvRel, static_cast<double>(std::fabs(v.at(x, y) - refV.at(x, y)) / vmax));
         if (refV.at(x, y) > 0.01f * vmax) {
-          run.maxDirDeg = std::max(run.maxDirDeg, orientationDeg(refD.at(x, y, 0), refD.at(x, y, 1), d.at(x, y, 0),
+          run.maxDirDeg = std::max(run.maxDirDeg, orientationErrorDeg(refD.at(x, y, 0), refD.at(x, y, 1), d.at(x, y, 0),
                                                                  d.at(x, y, 1)));
         }
       }

@@ -7,6 +7,7 @@
 #include "strand/error.hpp"
 #include "strand/pipeline.hpp"
 #include "strand/stages.hpp"
+#include "strand_host/stereo_stage_bench.hpp"
 #include "strand_host/synthetic_scene.hpp"
 
 namespace strand::host {
@@ -34,12 +35,15 @@ Json StageBenchResult::toJson() const {
 }
 
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
+  if (isStereoBenchStage(cfg.stage)) return benchStereoStage(backend, cfg);  // remap, project, deproject, reproject
   require(cfg.stage == "frangi" || cfg.stage == "blur" || cfg.stage == "segment", ErrorCode::InvalidArgument,
           "bench", "unknown stage '" + cfg.stage + "' (expected frangi, blur or segment)");
   require(cfg.frames >= 1, ErrorCode::InvalidArgument, "bench", "--frames must be at least 1");
   const Image frame = toGrey(makeSutureScene(cfg.width, cfg.height, 11));
   PipelineOptions opt;
-  opt.framesInFlight = cfg.wall ? 1 : 2;
+  // One frame at a time: with two in flight the cpu backend (and PoCL) run two
+  // frames on the same cores and each frame's timer counts the other's work.
+  opt.framesInFlight = 1;
   opt.warmupFrames = cfg.warmup;
   const bool withBlur = cfg.stage != "frangi";
   opt.readback = {withBlur ? "blurred_direction" : "vesselness"};
@@ -65,17 +69,7 @@ StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
     }
     samples.push_back(ms);
   };
-  if (cfg.wall) {
-    for (int i = 0; i < total; ++i) record(p.wait(p.submit(frame)));
-  } else {
-    std::uint64_t prev = p.submit(frame);
-    for (int i = 1; i < total; ++i) {
-      const std::uint64_t id = p.submit(frame);
-      record(p.wait(prev));
-      prev = id;
-    }
-    record(p.wait(prev));
-  }
+  for (int i = 0; i < total; ++i) record(p.wait(p.submit(frame)));
   StageBenchResult r;
   r.stage = cfg.stage;
   r.backend = toString(backend.kind());

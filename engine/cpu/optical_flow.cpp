@@ -1,0 +1,470 @@
+// Brox et al. 2004 optical flow on the cpu: the reference implementation.
+// Every pass here has a twin entry of the same name in
+// shaders/optical_flow.comp and kernels/optical_flow.cl, with the same
+// arithmetic in the same order; engine/gpu/optical_flow.cpp records the same
+// sequence of passes. docs/optical-flow.md derives the equations.
+#include "cpu/optical_flow.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "cpu/cpu_backend.hpp"
+
+namespace strand::cpu {
+namespace {
+
+// Plane indices of the multi-plane work arrays (the GPU buffers use the same).
+enum Term { kIz, kIx, kIy, kIxx, kIxy, kIyy, kIxz, kIyz, kTerms };
+// kD1, kD2: the data part a11, a22 after robust(); 1 / (a + sum of the
+// smoothness weights) after smoothness().
+enum Coef { kD1, kD2, kA12, kB1, kB2, kPsiS, kWE, kWS, kCoefs };
+
+// Rows of small levels run on one thread: spawning workers costs more than
+// the work below about 16k pixels.
+void forRows(int w, int h, const std::function<void(int, int)>& body) {
+  if (static_cast<long>(w) * h < 16384) {
+    body(0, h);
+  } else {
+    parallelFor(h, body);
+  }
+}
+
+inline int borderIndex(int i, int n, bool mirror) {
+  if (mirror) {
+    if (i < 0) i = -i;
+    if (i >= n) i = 2 * (n - 1) - i;
+  }
+  return std::clamp(i, 0, n - 1);
+}
+
+inline float borderCoord(float x, int n, bool mirror) {
+  const float last = static_cast<float>(n - 1);
+  if (mirror) {
+    if (x < 0.0f) x = -x;
+    if (x > last) x = 2.0f * last - x;
+  }
+  return std::clamp(x, 0.0f, last);
+}
+
+// Bilinear sample of one plane at (x, y), already inside [0,w-1]x[0,h-1].
+inline float bilinear(const float* p, int w, int h, float x, float y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0);
+  const float* r0 = p + static_cast<std::size_t>(y0) * w;
+  const float* r1 = p + static_cast<std::size_t>(y1) * w;
+  const float top = (1.0f - fx) * r0[x0] + fx * r0[x1];
+  const float bottom = (1.0f - fx) * r1[x0] + fx * r1[x1];
+  return (1.0f - fy) * top + fy * bottom;
+}
+
+struct Border {
+  bool mirror;
+};
+
+// blur_rows / blur_cols: dst = taps (2r+1) along x / y.
+void blurRows(const float* src, float* dst, int w, int h, const std::vector<float>& taps, Border b) {
+  const int r = static_cast<int>(taps.size() / 2);
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* s = src + static_cast<std::size_t>(y) * w;
+      float* d = dst + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        float acc = 0.0f;
+        for (int k = 0; k <= 2 * r; ++k) acc += taps[k] * s[borderIndex(x + k - r, w, b.mirror)];
+        d[x] = acc;
+      }
+    }
+  });
+}
+
+void blurCols(const float* src, float* dst, int w, int h, const std::vector<float>& taps, Border b) {
+  const int r = static_cast<int>(taps.size() / 2);
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      float* d = dst + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        float acc = 0.0f;
+        for (int k = 0; k <= 2 * r; ++k) {
+          acc += taps[k] * src[static_cast<std::size_t>(borderIndex(y + k - r, h, b.mirror)) * w + x];
+        }
+        d[x] = acc;
+      }
+    }
+  });
+}
+
+// downsample: bilinear resampling of the (already blurred) level above at
+// the centres of the smaller level's pixels.
+void downsample(const float* src, int ws, int hs, float* dst, int wd, int hd) {
+  const float sx = static_cast<float>(ws) / static_cast<float>(wd);
+  const float sy = static_cast<float>(hs) / static_cast<float>(hd);
+  forRows(wd, hd, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float cy = std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hs - 1));
+      for (int x = 0; x < wd; ++x) {
+        const float cx = std::clamp((static_cast<float>(x) + 0.5f) * sx - 0.5f, 0.0f, static_cast<float>(ws - 1));
+        dst[static_cast<std::size_t>(y) * wd + x] = bilinear(src, ws, hs, cx, cy);
+      }
+    }
+  });
+}
+
+// gradient: 5-point central differences (f(-2) - 8 f(-1) + 8 f(1) - f(2)) / 12.
+inline float stencil5(float m2, float m1, float p1, float p2) {
+  return (m2 - 8.0f * m1 + 8.0f * p1 - p2) * (1.0f / 12.0f);
+}
+
+void gradient(const float* src, float* dx, float* dy, int w, int h, Border b) {
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float* rm2 = src + static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
+      const float* rm1 = src + static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
+      const float* rp1 = src + static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
+      const float* rp2 = src + static_cast<std::size_t>(borderIndex(y + 2, h, b.mirror)) * w;
+      const float* r = src + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        dx[i] = stencil5(r[borderIndex(x - 2, w, b.mirror)], r[borderIndex(x - 1, w, b.mirror)],
+                         r[borderIndex(x + 1, w, b.mirror)], r[borderIndex(x + 2, w, b.mirror)]);
+        dy[i] = stencil5(rm2[x], rm1[x], rp1[x], rp2[x]);
+      }
+    }
+  });
+}
+
+// hessian: Ixx = Dx(Ix), Ixy = Dy(Ix), Iyy = Dy(Iy) with the same stencil.
+void hessian(const float* ix, const float* iy, float* ixx, float* ixy, float* iyy, int w, int h, Border b) {
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const std::size_t om2 = static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
+      const std::size_t om1 = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
+      const std::size_t op1 = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
+      const std::size_t op2 = static_cast<std::size_t>(borderIndex(y + 2, h, b.mirror)) * w;
+      const std::size_t o = static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = o + x;
+        ixx[i] = stencil5(ix[o + borderIndex(x - 2, w, b.mirror)], ix[o + borderIndex(x - 1, w, b.mirror)],
+                          ix[o + borderIndex(x + 1, w, b.mirror)], ix[o + borderIndex(x + 2, w, b.mirror)]);
+        ixy[i] = stencil5(ix[om2 + x], ix[om1 + x], ix[op1 + x], ix[op2 + x]);
+        iyy[i] = stencil5(iy[om2 + x], iy[om1 + x], iy[op1 + x], iy[op2 + x]);
+      }
+    }
+  });
+}
+
+// warp: I2 and its derivatives at x + w (bilinear), minus I1's, as the
+// linearised data term's coefficients.
+struct BilinearTap {
+  std::size_t i00, i01, i10, i11;
+  float fx, fy;
+  float sample(const float* p) const {
+    const float top = (1.0f - fx) * p[i00] + fx * p[i01];
+    const float bottom = (1.0f - fx) * p[i10] + fx * p[i11];
+    return (1.0f - fy) * top + fy * bottom;
+  }
+};
+
+// The same weights and order as bilinear().
+inline BilinearTap bilinearTap(int w, int h, float x, float y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const std::size_t r0 = static_cast<std::size_t>(y0) * w, r1 = static_cast<std::size_t>(y1) * w;
+  return {r0 + x0, r0 + x1, r1 + x0, r1 + x1, x - static_cast<float>(x0), y - static_cast<float>(y0)};
+}
+
+void warp(const float* i1, const float* i2, const float* grad1, const float* grad2, const float* flow,
+          float* terms, int w, int h, Border b) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        const float cx = borderCoord(static_cast<float>(x) + flow[i], w, b.mirror);
+        const float cy = borderCoord(static_cast<float>(y) + flow[n + i], h, b.mirror);
+        const BilinearTap t = bilinearTap(w, h, cx, cy);
+        const float i2x = t.sample(grad2);
+        const float i2y = t.sample(grad2 + n);
+        terms[kIz * n + i] = t.sample(i2) - i1[i];
+        terms[kIx * n + i] = i2x;
+        terms[kIy * n + i] = i2y;
+        terms[kIxx * n + i] = t.sample(grad2 + 2 * n);
+        terms[kIxy * n + i] = t.sample(grad2 + 3 * n);
+        terms[kIyy * n + i] = t.sample(grad2 + 4 * n);
+        terms[kIxz * n + i] = i2x - grad1[i];
+        terms[kIyz * n + i] = i2y - grad1[n + i];
+      }
+    }
+  });
+}
+
+// robust: Psi' of the data term at the current increment, the data part of
+// the 2x2 system, and Psi' of the smoothness term from central differences
+// of u + du, v + dv.
+void robust(const float* terms, const float* flow, const float* dflow, float* coef, int w, int h, float gamma,
+            float eps2, Border b) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  const float* u = flow;
+  const float* v = flow + n;
+  const float* du = dflow;
+  const float* dv = dflow + n;
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const std::size_t rn = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
+      const std::size_t rs = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
+      const std::size_t ro = static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = ro + x;
+        const float iz = terms[kIz * n + i], ix = terms[kIx * n + i], iy = terms[kIy * n + i];
+        const float ixx = terms[kIxx * n + i], ixy = terms[kIxy * n + i], iyy = terms[kIyy * n + i];
+        const float ixz = terms[kIxz * n + i], iyz = terms[kIyz * n + i];
+        const float a = du[i], c = dv[i];
+        const float dz = iz + ix * a + iy * c;
+        const float dxz = ixz + ixx * a + ixy * c;
+        const float dyz = iyz + ixy * a + iyy * c;
+        const float psiD = 1.0f / std::sqrt(dz * dz + gamma * (dxz * dxz + dyz * dyz) + eps2);
+        const float g = gamma * psiD;
+        coef[kD1 * n + i] = psiD * ix * ix + g * (ixx * ixx + ixy * ixy);
+        coef[kD2 * n + i] = psiD * iy * iy + g * (ixy * ixy + iyy * iyy);
+        coef[kA12 * n + i] = psiD * ix * iy + g * (ixx * ixy + ixy * iyy);
+        coef[kB1 * n + i] = -(psiD * ix * iz + g * (ixx * ixz + ixy * iyz));
+        coef[kB2 * n + i] = -(psiD * iy * iz + g * (ixy * ixz + iyy * iyz));
+
+        const std::size_t e = ro + borderIndex(x + 1, w, b.mirror), wi = ro + borderIndex(x - 1, w, b.mirror);
+        const std::size_t s = rs + x, no = rn + x;
+        const float ux = 0.5f * ((u[e] + du[e]) - (u[wi] + du[wi]));
+        const float uy = 0.5f * ((u[s] + du[s]) - (u[no] + du[no]));
+        const float vx = 0.5f * ((v[e] + dv[e]) - (v[wi] + dv[wi]));
+        const float vy = 0.5f * ((v[s] + dv[s]) - (v[no] + dv[no]));
+        coef[kPsiS * n + i] = 1.0f / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
+      }
+    }
+  });
+}
+
+// smoothness: edge weights alpha (psi_i + psi_j) / 2 to the east and south
+// neighbours (0 across the border: Neumann), the divergence of the current
+// flow into the right-hand side, and the inverse of the diagonal.
+void smoothness(const float* flow, float* coef, int w, int h, float alpha) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  const float* u = flow;
+  const float* v = flow + n;
+  const float* psi = coef + kPsiS * n;
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * w + x;
+        const float we = x + 1 < w ? alpha * (0.5f * (psi[i] + psi[i + 1])) : 0.0f;
+        const float ww = x > 0 ? alpha * (0.5f * (psi[i - 1] + psi[i])) : 0.0f;
+        const float ws = y + 1 < h ? alpha * (0.5f * (psi[i] + psi[i + w])) : 0.0f;
+        const float wn = y > 0 ? alpha * (0.5f * (psi[i - w] + psi[i])) : 0.0f;
+        const std::size_t e = x + 1 < w ? i + 1 : i, wi = x > 0 ? i - 1 : i;
+        const std::size_t s = y + 1 < h ? i + w : i, no = y > 0 ? i - w : i;
+        const float divU = we * (u[e] - u[i]) + ww * (u[wi] - u[i]) + ws * (u[s] - u[i]) + wn * (u[no] - u[i]);
+        const float divV = we * (v[e] - v[i]) + ww * (v[wi] - v[i]) + ws * (v[s] - v[i]) + wn * (v[no] - v[i]);
+        const float sum = we + ww + ws + wn;
+        coef[kWE * n + i] = we;
+        coef[kWS * n + i] = ws;
+        coef[kB1 * n + i] += divU;
+        coef[kB2 * n + i] += divV;
+        // The SOR sweeps multiply by the inverse diagonal (no divisions in the hot loop).
+        coef[kD1 * n + i] = 1.0f / (coef[kD1 * n + i] + sum);
+        coef[kD2 * n + i] = 1.0f / (coef[kD2 * n + i] + sum);
+      }
+    }
+  });
+}
+
+// sor: one half-sweep of red-black SOR over the pixels with (x + y) % 2 ==
+// parity. Their neighbours all have the other colour, so the half-sweep's
+// updates are independent and any execution order gives the same result.
+void sor(const float* coef, float* dflow, int w, int h, float omega, int parity) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  float* du = dflow;
+  float* dv = dflow + n;
+  const float* we = coef + kWE * n;
+  const float* ws = coef + kWS * n;
+  const float* d1 = coef + kD1 * n;
+  const float* d2 = coef + kD2 * n;
+  const float* a12 = coef + kA12 * n;
+  const float* b1 = coef + kB1 * n;
+  const float* b2 = coef + kB2 * n;
+  // One pixel; e, wi, s, no are the neighbour indices (the pixel itself
+  // across the border, where the weight is 0).
+  const auto relax = [&](std::size_t i, std::size_t e, std::size_t wi, std::size_t s, std::size_t no, float wW,
+                         float wN) {
+    const float wE = we[i], wS = ws[i];
+    const float su = wE * du[e] + wW * du[wi] + wS * du[s] + wN * du[no];
+    const float sv = wE * dv[e] + wW * dv[wi] + wS * dv[s] + wN * dv[no];
+    const float u1 = (1.0f - omega) * du[i] + omega * ((b1[i] - a12[i] * dv[i] + su) * d1[i]);
+    du[i] = u1;
+    dv[i] = (1.0f - omega) * dv[i] + omega * ((b2[i] - a12[i] * u1 + sv) * d2[i]);
+  };
+  const auto generic = [&](int x, int y) {
+    const std::size_t i = static_cast<std::size_t>(y) * w + x;
+    relax(i, x + 1 < w ? i + 1 : i, x > 0 ? i - 1 : i, y + 1 < h ? i + w : i, y > 0 ? i - w : i,
+          x > 0 ? we[i - 1] : 0.0f, y > 0 ? ws[i - w] : 0.0f);
+  };
+  forRows(w, h, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const int first = (y + parity) & 1;
+      if (y == 0 || y == h - 1) {
+        for (int x = first; x < w; x += 2) generic(x, y);
+        continue;
+      }
+      int x = first;
+      if (x == 0) {
+        generic(0, y);
+        x = 2;
+      }
+      // Interior: no border tests (the hot loop).
+      const std::size_t row = static_cast<std::size_t>(y) * w;
+      for (; x < w - 1; x += 2) {
+        const std::size_t i = row + x;
+        relax(i, i + 1, i - 1, i + w, i - w, we[i - 1], ws[i - w]);
+      }
+      if (x == w - 1) generic(x, y);
+    }
+  });
+}
+
+// update: w += dw.
+void update(float* flow, const float* dflow, std::size_t n) {
+  for (std::size_t i = 0; i < 2 * n; ++i) flow[i] += dflow[i];
+}
+
+// upsample: bilinear prolongation of the coarse flow, scaled by the size
+// ratio per axis.
+void upsample(const float* coarse, int wc, int hc, float* fine, int wf, int hf) {
+  const std::size_t nc = static_cast<std::size_t>(wc) * hc, nf = static_cast<std::size_t>(wf) * hf;
+  const float sx = static_cast<float>(wc) / static_cast<float>(wf);
+  const float sy = static_cast<float>(hc) / static_cast<float>(hf);
+  const float gx = static_cast<float>(wf) / static_cast<float>(wc);
+  const float gy = static_cast<float>(hf) / static_cast<float>(hc);
+  forRows(wf, hf, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      const float cy = std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hc - 1));
+      for (int x = 0; x < wf; ++x) {
+        const float cx = std::clamp((static_cast<float>(x) + 0.5f) * sx - 0.5f, 0.0f, static_cast<float>(wc - 1));
+        const std::size_t i = static_cast<std::size_t>(y) * wf + x;
+        fine[i] = bilinear(coarse, wc, hc, cx, cy) * gx;
+        fine[nf + i] = bilinear(coarse + nc, wc, hc, cx, cy) * gy;
+      }
+    }
+  });
+}
+
+struct Layout {
+  std::vector<FlowLevel> levels;
+  std::vector<std::size_t> i1, i2;  // offsets of the pyramid images
+  std::size_t tmp, tmp2, grad1, grad2, terms, coef, flowA, flowB, dflow, total;
+};
+
+Layout layout(const FlowParams& params, int width, int height) {
+  Layout l;
+  l.levels = flowPyramid(params, width, height);
+  const std::size_t n0 = static_cast<std::size_t>(width) * height;
+  std::size_t at = 0;
+  for (const FlowLevel& lv : l.levels) {
+    const std::size_t n = static_cast<std::size_t>(lv.width) * lv.height;
+    l.i1.push_back(at);
+    at += n;
+    l.i2.push_back(at);
+    at += n;
+  }
+  auto take = [&](std::size_t planes) {
+    const std::size_t o = at;
+    at += planes * n0;
+    return o;
+  };
+  l.tmp = take(1);
+  l.tmp2 = take(1);
+  l.grad1 = take(2);
+  l.grad2 = take(5);
+  l.terms = take(kTerms);
+  l.coef = take(kCoefs);
+  l.flowA = take(2);
+  l.flowB = take(2);
+  l.dflow = take(2);
+  l.total = at;
+  return l;
+}
+
+}  // namespace
+
+std::size_t opticalFlowScratchFloats(const FlowParams& params, int width, int height) {
+  return layout(params, width, height).total;
+}
+
+void opticalFlow(const float* frame1, const float* frame2, int width, int height, const FlowParams& params,
+                 float* scratch, float* flowOut) {
+  const Layout l = layout(params, width, height);
+  const Border b{params.border == FlowBorder::Mirror};
+  const int nl = static_cast<int>(l.levels.size());
+  float* tmp = scratch + l.tmp;
+  float* tmp2 = scratch + l.tmp2;
+
+  // Pyramid: pre-smoothing at full size, then blur + resample per level.
+  const std::vector<float> pre = flowGaussianTaps(params.presmooth);
+  const std::vector<float> aa = flowGaussianTaps(flowAntiAliasSigma(params.eta));
+  const float* frames[2] = {frame1, frame2};
+  const std::vector<std::size_t>* pyr[2] = {&l.i1, &l.i2};
+  for (int f = 0; f < 2; ++f) {
+    blurRows(frames[f], tmp, width, height, pre, b);
+    blurCols(tmp, scratch + (*pyr[f])[0], width, height, pre, b);
+    for (int k = 1; k < nl; ++k) {
+      const FlowLevel& up = l.levels[k - 1];
+      const FlowLevel& lv = l.levels[k];
+      blurRows(scratch + (*pyr[f])[k - 1], tmp, up.width, up.height, aa, b);
+      blurCols(tmp, tmp2, up.width, up.height, aa, b);
+      downsample(tmp2, up.width, up.height, scratch + (*pyr[f])[k], lv.width, lv.height);
+    }
+  }
+
+  float* flow = scratch + l.flowA;
+  float* other = scratch + l.flowB;
+  float* dflow = scratch + l.dflow;
+  float* grad1 = scratch + l.grad1;
+  float* grad2 = scratch + l.grad2;
+  float* terms = scratch + l.terms;
+  float* coef = scratch + l.coef;
+  const float eps2 = params.epsilon * params.epsilon;
+  for (int k = nl - 1; k >= 0; --k) {
+    const int w = l.levels[k].width, h = l.levels[k].height;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    if (k == nl - 1) {
+      std::fill(flow, flow + 2 * n, 0.0f);
+    } else {
+      upsample(flow, l.levels[k + 1].width, l.levels[k + 1].height, other, w, h);
+      std::swap(flow, other);
+    }
+    const float* i1 = scratch + l.i1[k];
+    const float* i2 = scratch + l.i2[k];
+    gradient(i1, grad1, grad1 + n, w, h, b);
+    gradient(i2, grad2, grad2 + n, w, h, b);
+    hessian(grad2, grad2 + n, grad2 + 2 * n, grad2 + 3 * n, grad2 + 4 * n, w, h, b);
+    for (int outer = 0; outer < params.outerIterations; ++outer) {
+      warp(i1, i2, grad1, grad2, flow, terms, w, h, b);
+      std::fill(dflow, dflow + 2 * n, 0.0f);
+      for (int inner = 0; inner < params.innerIterations; ++inner) {
+        robust(terms, flow, dflow, coef, w, h, params.gamma, eps2, b);
+        smoothness(flow, coef, w, h, params.alpha);
+        for (int it = 0; it < params.sorIterations; ++it) {
+          sor(coef, dflow, w, h, params.omega, 0);
+          sor(coef, dflow, w, h, params.omega, 1);
+        }
+      }
+      update(flow, dflow, n);
+    }
+  }
+  // pack: planar u, v -> interleaved 2-channel output.
+  const std::size_t n0 = static_cast<std::size_t>(width) * height;
+  for (std::size_t i = 0; i < n0; ++i) {
+    flowOut[2 * i] = flow[i];
+    flowOut[2 * i + 1] = flow[n0 + i];
+  }
+}
+
+}  // namespace strand::cpu

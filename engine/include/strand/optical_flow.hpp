@@ -1,0 +1,98 @@
+// Dense variational optical flow of Brox, Bruhn, Papenberg and Weickert
+// (ECCV 2004), as used by Chen (CMU thesis, section 4.1.3) for tissue-motion
+// segmentation. This is the stage's one host-side description: parameters,
+// defaults, validation and the pyramid layout, shared by the cpu, vulkan and
+// opencl implementations (engine/cpu/optical_flow.cpp,
+// engine/gpu/optical_flow.cpp, shaders/optical_flow.comp,
+// kernels/optical_flow.cl). docs/optical-flow.md has the discretisation.
+//
+// Energy, with w = (u, v) and Psi(s^2) = sqrt(s^2 + epsilon^2):
+//   E(w) = sum Psi(|I2(x+w) - I1(x)|^2 + gamma |grad I2(x+w) - grad I1(x)|^2)
+//        + alpha sum Psi(|grad u|^2 + |grad v|^2)
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "strand/backend.hpp"
+#include "strand/image.hpp"
+#include "strand/stage.hpp"
+
+namespace strand {
+
+// How an image is read outside its borders (derivative stencils, Gaussian
+// taps, bilinear warping).
+enum class FlowBorder {
+  Clamp,   // nearest edge pixel (replicate)
+  Mirror,  // reflected about the edge pixel centre: -1 -> 1, w -> w-2
+};
+
+// Defaults were chosen on the synthetic warps of tests/optical_flow_*_test.cpp
+// and on Yosemite / Sintel (docs/optical-flow.md has the measurements). The
+// frames are grey values in [0,1]; alpha is in those units (Brox's alpha for
+// [0,255] images divided by 255).
+struct FlowParams {
+  // Smoothness weight. Larger: smoother flow, less noise, rounder motion
+  // boundaries.
+  float alpha = 0.06f;
+  // Weight of gradient constancy against grey-value constancy inside the one
+  // robust data term; the gradient term keeps the flow right under the
+  // brightness changes of real video.
+  float gamma = 10.0f;
+  // The robust function's epsilon (Brox: 0.001); it only keeps Psi'
+  // bounded.
+  float epsilon = 0.001f;
+  // Pyramid scale factor per level, 0 < eta < 1. 0.75 halves the pyramid's
+  // work against 0.9 for the same final accuracy once each level has a few
+  // warps.
+  float eta = 0.75f;
+  // Gaussian pre-smoothing of both frames at full resolution, in pixels
+  // (0 turns it off). Removes aliasing and noise before the derivatives.
+  float presmooth = 0.8f;
+  // The coarsest level keeps min(width, height) >= minLevelSize.
+  int minLevelSize = 16;
+  // Number of pyramid levels; 0 picks the most that minLevelSize allows.
+  int levels = 0;
+  // Fixed-point (warping) iterations per level.
+  int outerIterations = 5;
+  // Lagged-nonlinearity iterations per warp: the robust weights are
+  // recomputed from the current increment this many times.
+  int innerIterations = 2;
+  // Red-black SOR sweeps per inner iteration (one sweep = red then black).
+  int sorIterations = 15;
+  // SOR relaxation, 0 < omega < 2.
+  float omega = 1.85f;
+  FlowBorder border = FlowBorder::Clamp;
+
+  // Throws InvalidArgument naming the offending parameter. With width and
+  // height > 0 it also checks that the pyramid can be built for that size.
+  void validate(int width = 0, int height = 0) const;
+};
+
+// One pyramid level's size; level 0 is the input resolution.
+struct FlowLevel {
+  int width = 0;
+  int height = 0;
+};
+// The level sizes for a frame (level 0 first): level k is round(eta^k * size)
+// per axis. Throws InvalidArgument when the pyramid cannot be built (the frame
+// is smaller than minLevelSize, or `levels` asks for more than fit).
+std::vector<FlowLevel> flowPyramid(const FlowParams& params, int width, int height);
+
+// Normalised Gaussian taps of half-width ceil(3 sigma) (2r+1 values); the
+// one table the cpu and GPU paths both use. sigma <= 0 gives the identity {1}.
+std::vector<float> flowGaussianTaps(float sigma);
+// The anti-aliasing blur before each downsampling step by eta.
+float flowAntiAliasSigma(float eta);
+
+// Dense Brox 2004 flow from frame1 to frame2 (u right, v down): a 2-channel
+// Image. Frames: 1 channel, grey values in [0,1], the same size. Runs the same
+// code as makeOpticalFlowStage through a one-slot Pipeline.
+Image estimateFlow(Backend& backend, const Image& frame1, const Image& frame2, const FlowParams& params);
+
+// in: "previous" (1 ch, frame t-1) and "image" (1 ch, frame t); out: "flow"
+// (2 ch, from "previous" to "image"). Run it with PipelineOptions.inputs =
+// {{"previous", 1}, {"image", 1}}.
+std::unique_ptr<Stage> makeOpticalFlowStage(const FlowParams& params);
+
+}  // namespace strand

@@ -1,0 +1,138 @@
+// `strand calibrate-mirror` end to end on a rendered catadioptric frame at
+// the thesis' geometry: a circle grid seen directly (left half) and in the
+// mirror (right half) of one 1920x1080 image.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "strand_host/geometry/mirror_calibration.hpp"
+#include "strand_host/geometry/rig_io.hpp"
+#include "strand_host/geometry/synthetic_target.hpp"
+
+using namespace strand;
+using namespace strand::geometry;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+struct Frame {
+  Intrinsics camera;
+  MirrorParams truth{0.8 * kDeg, 44.3 * kDeg, 3000 * std::sqrt(2.0) * 0.985};
+  PatternSpec grid;
+  cv::Mat image, directOnly;
+};
+
+// The grid stands across the mirror ~0.3 m in front of it (both views see
+// it at ~45 deg); the mirror view is drawn through the virtual camera.
+const Frame& frame() {
+  static const Frame f = [] {
+    Frame fr;
+    fr.camera.K << 8530, 0, 960, 0, 8530, 540, 0, 0, 1;
+    fr.camera.width = 1920;
+    fr.camera.height = 1080;
+    fr.grid.kind = PatternKind::Circles;
+    fr.grid.grid = {8, 6};
+    fr.grid.spacing = 30;
+    const Eigen::Vector3d n = mirrorNormal(fr.truth);
+    const Eigen::Vector3d ray = Eigen::Vector3d(std::tan(-1.6 * kDeg), 0.002, 1).normalized();
+    const Eigen::Vector3d centre = ray * ((fr.truth.r - 300) / n.dot(ray));
+    const Eigen::Vector3d ex = (n - Eigen::Vector3d::UnitY() * n.y()).normalized(), ey = Eigen::Vector3d::UnitY();
+    Pose p;
+    p.R << ex, ey, ex.cross(ey);
+    p.R = p.R * Eigen::AngleAxisd(6 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    p.t = centre - p.R * Eigen::Vector3d(105, 75, 0);
+    fr.image = cv::Mat(1080, 1920, CV_8UC1, cv::Scalar(100));
+    drawTarget(fr.image, View{fr.camera, Pose{}}, fr.grid, p, cv::Rect(0, 0, 960, 1080), 2);
+    fr.directOnly = fr.image.clone();
+    drawTarget(fr.image, virtualView(fr.camera, fr.truth), fr.grid, p, cv::Rect(960, 0, 960, 1080), 2);
+    return fr;
+  }();
+  return f;
+}
+
+class MirrorCalibrateCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* bin = std::getenv("STRAND_BINARY");
+    ASSERT_NE(bin, nullptr);
+    binary_ = bin;
+    dir_ = fs::temp_directory_path() / ("strand_cmirror_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    cv::imwrite(path("frame.png"), frame().image);
+    writeCamera(path("cam.yml"), frame().camera);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  int run(const std::string& args, std::string* out, std::string* err) const {
+    const int status = std::system((binary_ + " " + args + " >" + path("o.txt") + " 2>" + path("e.txt")).c_str());
+    std::ifstream o(path("o.txt")), e(path("e.txt"));
+    std::stringstream so, se;
+    so << o.rdbuf();
+    se << e.rdbuf();
+    *out = so.str();
+    *err = se.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void expectBadInput(const std::string& args, const std::string& mention) const {
+    std::string out, err;
+    EXPECT_EQ(run(args, &out, &err), 2) << args << "\n" << out << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one-line error: " << err;
+    EXPECT_NE(err.find(mention), std::string::npos) << "error should mention '" << mention << "': " << err;
+  }
+  std::string binary_;
+  fs::path dir_;
+};
+
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) / kDeg;
+}
+
+}  // namespace
+
+TEST_F(MirrorCalibrateCli, RecoversTheMirrorFromOneFrame) {
+  const Frame& f = frame();
+  for (const std::string extra : {" --nominal-distance 4.2426", ""}) {
+    std::string out, err;
+    const int code = run("calibrate-mirror --image " + path("frame.png") + " --camera " + path("cam.yml") +
+                             " --grid 8x6 --spacing 30 --out " + path("mirror.yml") + extra,
+                         &out, &err);
+    ASSERT_EQ(code, 0) << out << err;
+    EXPECT_NE(out.find("converged"), std::string::npos) << out;
+    EXPECT_NE(out.find(extra.empty() ? "closed form" : "nominal"), std::string::npos) << out;
+    std::fputs(out.c_str(), stdout);
+    const MirrorFile m = readMirror(path("mirror.yml"));
+    EXPECT_TRUE(m.converged);
+    const double nErr = angleDeg(mirrorNormal(m.params), mirrorNormal(f.truth));
+    const double dErr = std::abs(m.params.r - f.truth.r) / f.truth.r;
+    std::printf("calibrate-mirror on a rendered frame: n error %.4f deg, d error %.4f %%, residual %.3f / %.3f px\n",
+                nErr, 100 * dErr, m.rmsDirect, m.rmsMirror);
+    EXPECT_LT(nErr, 0.1);
+    EXPECT_LT(dErr, 0.001);
+    EXPECT_LT(m.rmsMirror, 0.2);
+  }
+}
+
+TEST_F(MirrorCalibrateCli, BadInputIsAOneLineError) {
+  const std::string base = "calibrate-mirror --camera " + path("cam.yml") + " --grid 8x6 --spacing 30 --out " +
+                           path("mirror.yml");
+  cv::imwrite(path("direct_only.png"), frame().directOnly);
+  expectBadInput(base + " --image " + path("direct_only.png"), "too few pattern detections");
+  expectBadInput(base + " --image " + path("frame.png") + " --mirror-region 900,0,1020,1080", "overlap");
+  std::ofstream(path("nok.yml")) << "%YAML:1.0\nimage_width: 1920\nimage_height: 1080\n";
+  expectBadInput("calibrate-mirror --camera " + path("nok.yml") + " --image " + path("frame.png") +
+                     " --grid 8x6 --spacing 30 --out " + path("m.yml"),
+                 "'K'");
+  expectBadInput(base + " --image " + path("frame.png") + " --nominal-phi 40", "--nominal-distance");
+  expectBadInput(base + " --image " + path("missing.png"), "no such file");
+}

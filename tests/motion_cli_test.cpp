@@ -1,0 +1,216 @@
+// `strand motion-segment` end to end: textured frames warped by a known flow
+// (probe affine motion plus a needle band moving along its axis), through
+// the real Brox flow on the cpu backend, to the mask, axis and tip; and exit
+// code 2 with a one-line error for bad input.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <sstream>
+
+#include "strand_host/motion/affine_motion.hpp"
+#include "strand_host/motion/label_mask.hpp"
+#include "strand_host/motion/synthetic_motion.hpp"
+
+using namespace strand;
+using namespace strand::motion;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+// Smooth random texture in [0.1, 0.9]: coarse noise (blobs of a few pixels
+// that the flow can track) plus finer speckle, like ultrasound.
+cv::Mat texture(int w, int h, std::uint32_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat coarse(h / 4, w / 4, CV_32F), fine(h, w, CV_32F), out;
+  rng.fill(coarse, cv::RNG::UNIFORM, 0.0, 1.0);
+  rng.fill(fine, cv::RNG::UNIFORM, 0.0, 1.0);
+  cv::resize(coarse, out, cv::Size(w, h), 0, 0, cv::INTER_CUBIC);
+  cv::GaussianBlur(fine, fine, cv::Size(0, 0), 1.0);
+  out = 0.6 * out + 0.4 * fine;
+  cv::normalize(out, out, 0.1, 0.9, cv::NORM_MINMAX);
+  return out;
+}
+
+cv::Mat to16(const cv::Mat& f) {
+  cv::Mat m;
+  f.convertTo(m, CV_16U, 65535.0);
+  return m;
+}
+
+class MotionCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* bin = std::getenv("STRAND_BINARY");
+    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by the test main";
+    binary_ = bin;
+    dir_ = fs::temp_directory_path() / ("strand_motion_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    // Frame 2 = frame 1 moved by the flow: f2(x + w(x)) = f1(x), sampled as
+    // f2(x) = f1(x - w(x)) (exact for the constant-flow band, 0.01 px off
+    // for the affine part). Made 16 px larger on each side and cropped, so
+    // the content that enters the frame at the borders is real texture.
+    NeedleFlowScene s;
+    s.width = 160;
+    s.height = 128;
+    s.entry += Eigen::Vector2d(16, 16);
+    s.tissue.a = {0.6, 0.008, -0.004, -0.4, 0.003, 0.01};
+    s.speed = 2.0;
+    const NeedleFlow big = makeNeedleFlow(s);
+    // The same motion in the crop's coordinates x' = x - 16.
+    tissue_ = s.tissue;
+    tissue_.a[0] = s.tissue.at(16, 16).x();
+    tissue_.a[3] = s.tissue.at(16, 16).y();
+    truth_ = LabelMask(128, 96);
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 128; ++x) truth_.set(x, y, big.truth.at(x + 16, y + 16));
+    tip_ = big.tip - Eigen::Vector2d(16, 16);
+    direction_ = big.direction;
+    const cv::Mat full = texture(160, 128, 17);
+    cv::Mat mapx(128, 160, CV_32F), mapy(128, 160, CV_32F), moved;
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 160; ++x) {
+        mapx.at<float>(y, x) = x - big.flow.at(x, y, 0);
+        mapy.at<float>(y, x) = y - big.flow.at(x, y, 1);
+      }
+    cv::remap(full, moved, mapx, mapy, cv::INTER_CUBIC, cv::BORDER_REFLECT);
+    const cv::Rect crop(16, 16, 128, 96);
+    const cv::Mat f1 = full(crop).clone(), f2 = moved(crop).clone();
+    cv::imwrite(path("f1.png"), to16(f1));
+    cv::imwrite(path("f2.png"), to16(f2));
+    cv::imwrite(path("small.png"), to16(f1(cv::Rect(0, 0, 64, 48))));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  CliRun run(const std::string& args) const {
+    const std::string out = path("stdout.txt"), err = path("stderr.txt");
+    CliRun r;
+    const int status = std::system((binary_ + " " + args + " >" + out + " 2>" + err).c_str());
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream o(out), e(err);
+    std::stringstream so, se;
+    so << o.rdbuf();
+    se << e.rdbuf();
+    r.out = so.str();
+    r.err = se.str();
+    return r;
+  }
+  void expectBadInput(const std::string& args, const std::string& mention) const {
+    const CliRun r = run("motion-segment " + args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
+    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos)
+        << "error should mention '" << mention << "': " << r.err;
+  }
+  std::string binary_;
+  fs::path dir_;
+  AffineMotion tissue_;
+  LabelMask truth_;
+  Eigen::Vector2d tip_, direction_;
+};
+
+double number(const std::string& json, const std::string& key, std::size_t from = 0) {
+  const std::size_t k = json.find("\"" + key + "\"", from);
+  if (k == std::string::npos) return std::nan("");
+  return std::strtod(json.c_str() + json.find_first_of("-0123456789", k + key.size() + 2), nullptr);
+}
+
+}  // namespace
+
+TEST_F(MotionCli, FindsTheNeedleBandInWarpedFrames) {
+  const std::string dir = std::to_string(direction_.x()) + "," + std::to_string(direction_.y());
+  const CliRun r = run("motion-segment " + path("f1.png") + " " + path("f2.png") + " --direction " + dir +
+                       " " + path("mask.png") + " --backend cpu --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const LabelMask mask = readMaskPicture(path("mask.png"));
+  ASSERT_EQ(mask.width(), 128);
+  ASSERT_EQ(mask.height(), 96);
+  const cv::Mat raw = cv::imread(path("mask.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(raw.type(), CV_8UC1);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(raw, &lo, &hi);
+  EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 255);
+  const double iou = intersectionOverUnion(mask, truth_);
+  // The JSON: the fitted affine motion, then the axis.
+  const std::size_t aKey = r.out.find("\"a\"");
+  ASSERT_NE(aKey, std::string::npos) << r.out;
+  AffineMotion fitted;
+  const char* c = r.out.c_str() + r.out.find('[', aKey) + 1;
+  for (double& v : fitted.a) {
+    char* end = nullptr;
+    v = std::strtod(c, &end);
+    c = end + 1;  // past the comma
+  }
+  double affineError = 0;
+  for (const auto& [x, y] : {std::pair{0, 0}, std::pair{127, 0}, std::pair{0, 95}, std::pair{127, 95}})
+    affineError = std::max(affineError, (fitted.at(x, y) - tissue_.at(x, y)).norm());
+  const std::size_t axis = r.out.find("\"axis\"");
+  ASSERT_NE(axis, std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"status\": \"ok\"", axis), std::string::npos) << r.out;
+  const std::size_t tip = r.out.find("\"tip\"", axis), dirKey = r.out.find("\"direction\"", axis);
+  ASSERT_NE(tip, std::string::npos) << r.out;
+  ASSERT_NE(dirKey, std::string::npos) << r.out;
+  auto pair = [&](std::size_t key) {
+    const std::size_t open = r.out.find('[', key);
+    return Eigen::Vector2d(std::strtod(r.out.c_str() + open + 1, nullptr),
+                           std::strtod(r.out.c_str() + r.out.find(',', open) + 1, nullptr));
+  };
+  const double tipError = (pair(tip) - tip_).norm();
+  const double axisError =
+      std::acos(std::min(1.0, pair(dirKey).normalized().dot(direction_))) * 180 / 3.14159265;
+  std::printf("end to end: IoU %.3f, tip error %.2f px, axis error %.2f deg, affine field error %.3f px\n",
+              iou, tipError, axisError, affineError);
+  const std::size_t timings = r.out.find("\"timings_ms\"");
+  ASSERT_NE(timings, std::string::npos) << r.out;
+  std::printf("%s\n", r.out.substr(timings, r.out.find('}', timings) - timings + 1).c_str());
+  EXPECT_NEAR(number(r.out, "area", axis), static_cast<double>(mask.count()), 0.5);
+  // Bounds for the whole chain (measured: IoU 0.71, tip 2.1 px, axis 0.2
+  // degree, affine 0.05 px; docs/motion-segmentation.md). The flow has soft
+  // motion boundaries, so the mask is the band plus about a pixel (IoU ~0.8
+  // for the flow itself, SmoothBand in motion_segmentation_test), and the
+  // band's front end is an occlusion: the band's texture slides over the
+  // tissue ahead of it, the flow there is unreliable over about the 2 px the
+  // band moves, and the mask and tip fall short by about that much.
+  EXPECT_LT(affineError, 0.15);
+  EXPECT_GE(iou, 0.6);
+  EXPECT_LT(tipError, 4.0);
+  EXPECT_LT(axisError, 2.0);
+
+  // Without --direction: the undirected mode, one summary line.
+  const CliRun plain = run("motion-segment " + path("f1.png") + " " + path("f2.png") + " " +
+                           path("mask2.png") + " --backend cpu");
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(std::count(plain.out.begin(), plain.out.end(), '\n'), 1) << plain.out;
+  EXPECT_NE(plain.out.find("tip ("), std::string::npos) << plain.out;
+}
+
+TEST_F(MotionCli, BadInputGivesExitCode2AndOneLine) {
+  const std::string f1 = path("f1.png"), f2 = path("f2.png"), m = path("m.png");
+  expectBadInput(f1 + " " + f2, "expected FRAME1 FRAME2 OUT_MASK.png");
+  expectBadInput(f1 + " " + path("small.png") + " " + m + " --backend cpu", "frames differ in size");
+  expectBadInput(f1 + " " + path("missing.png") + " " + m, "no such file");
+  expectBadInput(f1 + " " + f2 + " " + path("m.jpg"), ".png");
+  expectBadInput(f1 + " " + f2 + " " + m + " --direction 0,0", "--direction");
+  expectBadInput(f1 + " " + f2 + " " + m + " --direction 1", "--direction");
+  expectBadInput(f1 + " " + f2 + " " + m + " --lambda -1", "lambda");
+  expectBadInput(f1 + " " + f2 + " " + m + " --k 0", "k");
+  expectBadInput(f1 + " " + f2 + " " + m + " --temporal-alpha 2", "--previous");
+  expectBadInput(f1 + " " + f2 + " " + m + " --previous " + path("small.png") + " --backend cpu",
+                 "previous mask");
+  expectBadInput(f1 + " " + f2 + " " + m + " --flow-out f.flo", "--flow-out");
+  expectBadInput(f1 + " " + f2 + " " + m + " --scale 1.5", "eta");
+}
