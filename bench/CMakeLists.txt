@@ -23,3 +23,11 @@ set_target_properties(strand_bench strand_microbench PROPERTIES RUNTIME_OUTPUT_D
 add_executable(strand_stereo_bench ${CMAKE_CURRENT_SOURCE_DIR}/stereo_bench.cpp)
 target_link_libraries(strand_stereo_bench PRIVATE strand_host strand_warnings)
 set_target_properties(strand_stereo_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_flow_bench: the Brox flow stage on every backend next to OpenCV's
+# DeepFlow (contrib optflow module) and DIS (video module) on the Sintel
+# pairs (docs/optical-flow.md).
+find_package(OpenCV REQUIRED COMPONENTS optflow video)
+add_executable(strand_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/flow_bench.cpp)
+target_link_libraries(strand_flow_bench PRIVATE strand_host opencv_optflow opencv_video strand_warnings)
+set_target_properties(strand_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

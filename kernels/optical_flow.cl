@@ -24,15 +24,6 @@ inline int borderIndex(int i, int n, int mirror) {
   return clamp(i, 0, n - 1);
 }
 
-inline float borderCoord(float x, int n, int mirror) {
-  const float last = (float)(n - 1);
-  if (mirror != 0) {
-    if (x < 0.0f) x = -x;
-    if (x > last) x = 2.0f * last - x;
-  }
-  return clamp(x, 0.0f, last);
-}
-
 typedef struct {
   int i00, i01, i10, i11;
   float fx, fy;
@@ -114,13 +105,18 @@ KERNEL void optical_flow_hessian(__global float* g, int width, int height, int m
 
 KERNEL void optical_flow_warp(__global const float* i1, __global const float* i2, __global const float* grad1,
                               __global const float* grad2, __global const float* flow, __global float* terms,
-                              int width, int height, int mirror) {
+                              int width, int height) {
   const int x = get_global_id(0), y = get_global_id(1);
   const int w = width, h = height, n = w * h;
   if (x >= w || y >= h) return;
   const int i = y * w + x;
-  const float cx = borderCoord((float)x + flow[i], w, mirror);
-  const float cy = borderCoord((float)y + flow[n + i], h, mirror);
+  const float cx = (float)x + flow[i];
+  const float cy = (float)y + flow[n + i];
+  if (!(cx >= 0.0f && cy >= 0.0f && cx <= (float)(w - 1) && cy <= (float)(h - 1))) {
+    // Warped out of frame 2: no data term here.
+    for (int k = 0; k < 8; ++k) terms[k * n + i] = 0.0f;
+    return;
+  }
   const Tap t = bilinearTap(w, h, cx, cy);
   const float i2x = sample(grad2, t);
   const float i2y = sample(grad2 + n, t);

@@ -22,15 +22,6 @@ int borderIndex(int i, int n, int mirror) {
   return clamp(i, 0, n - 1);
 }
 
-float borderCoord(float x, int n, int mirror) {
-  const float last = float(n - 1);
-  if (mirror != 0) {
-    if (x < 0.0) x = -x;
-    if (x > last) x = 2.0 * last - x;
-  }
-  return clamp(x, 0.0, last);
-}
-
 // Bilinear taps of a point inside [0,w-1]x[0,h-1]: corner indices and weights.
 struct Tap {
   int i00, i01, i10, i11;
@@ -169,7 +160,6 @@ layout(std430, set = 0, binding = 5) writeonly buffer Terms { float terms[]; };
 layout(push_constant) uniform Params {
   int width;
   int height;
-  int mirror;
 } p;
 
 void main() {
@@ -177,8 +167,13 @@ void main() {
   const int w = p.width, h = p.height, n = w * h;
   if (x >= w || y >= h) return;
   const int i = y * w + x;
-  const float cx = borderCoord(float(x) + flow[i], w, p.mirror);
-  const float cy = borderCoord(float(y) + flow[n + i], h, p.mirror);
+  const float cx = float(x) + flow[i];
+  const float cy = float(y) + flow[n + i];
+  if (!(cx >= 0.0 && cy >= 0.0 && cx <= float(w - 1) && cy <= float(h - 1))) {
+    // Warped out of frame 2: no data term here.
+    for (int k = 0; k < 8; ++k) terms[k * n + i] = 0.0;
+    return;
+  }
   const Tap t = bilinearTap(w, h, cx, cy);
   const float i2x = SAMPLE(grad2, 0, t);
   const float i2y = SAMPLE(grad2, n, t);

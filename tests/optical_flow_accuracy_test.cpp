@@ -3,12 +3,14 @@
 // rotation, zoom, affine and smooth non-rigid fields, an object moving over
 // a static background, and displacements of ~20 px that need the pyramid.
 //
-// The bounds: the ground truth comes from bicubic resampling while the
-// solver warps bilinearly, and the smoothness term (alpha) rounds the field
-// where the texture is weak, so exact flow is not reachable; each bound is
-// about 1.5-2x the error measured when it was set (shown in the comment),
-// which catches a broken derivative, warp or solver (errors of 0.3 px and
-// more) without failing on rounding.
+// The bounds: the frames are rendered at 4x resolution and box-filtered, so
+// the truth holds to a few thousandths of a pixel; what remains is the
+// solver's own error: bilinear warping biases sub-pixel shifts by ~0.01-0.02
+// px (its phase error, zero at 0 and 0.5 px), and the smoothness term rounds
+// fields with curvature (rotation, zoom, the non-rigid field). Each bound is
+// about 2x the error measured when it was set (in the comment): a broken
+// derivative, warp, prolongation or solver step gives 0.1-20 px, a rounding
+// change does not move the error by 2x.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -55,27 +57,27 @@ host::FlowMotion rotation(double degrees, int w, int h) {
 
 TEST(OpticalFlowAccuracy, SubPixelTranslation) {
   const auto pair = host::makeWarpedPair(128, 96, affine(1, 0, 0, 1, 0.4, -0.3, 128, 96), 3);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.035);  // measured 0.017
 }
 
 TEST(OpticalFlowAccuracy, Translation) {
   const auto pair = host::makeWarpedPair(128, 96, affine(1, 0, 0, 1, 2.6, -1.3, 128, 96), 3);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.04);  // measured 0.019
 }
 
 TEST(OpticalFlowAccuracy, Rotation) {
   const auto pair = host::makeWarpedPair(128, 96, rotation(4.0, 128, 96), 4);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.14);  // measured 0.071
 }
 
 TEST(OpticalFlowAccuracy, Zoom) {
   const auto pair = host::makeWarpedPair(128, 96, affine(1.05, 0, 0, 1.05, 0, 0, 128, 96), 5);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.08);  // measured 0.041
 }
 
 TEST(OpticalFlowAccuracy, Affine) {
   const auto pair = host::makeWarpedPair(128, 96, affine(1.03, 0.02, -0.03, 0.98, 1.5, 0.7, 128, 96), 6);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.07);  // measured 0.035
 }
 
 TEST(OpticalFlowAccuracy, SmoothNonRigid) {
@@ -85,7 +87,7 @@ TEST(OpticalFlowAccuracy, SmoothNonRigid) {
     *oy = y + 1.5 * std::cos(2 * kPi * x / w) * std::sin(kPi * y / h);
   };
   const auto pair = host::makeWarpedPair(w, h, motion, 7);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.13);  // measured 0.066
 }
 
 TEST(OpticalFlowAccuracy, ObjectOverStaticBackground) {
@@ -105,14 +107,14 @@ TEST(OpticalFlowAccuracy, ObjectOverStaticBackground) {
               bg.pixels);
   ASSERT_GT(obj.pixels, 1000);
   ASSERT_GT(bg.pixels, 4000);
-  EXPECT_LT(obj.epe, 1.0);
-  EXPECT_LT(bg.epe, 1.0);
+  EXPECT_LT(obj.epe, 0.06);  // measured 0.026
+  EXPECT_LT(bg.epe, 0.01);   // measured 0.0011
 }
 
 TEST(OpticalFlowAccuracy, LargeDisplacementNeedsThePyramid) {
   const int w = 160, h = 120;
   const auto pair = host::makeWarpedPair(w, h, affine(1, 0, 0, 1, 16.5, -12.4, w, h), 9);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.03);  // measured 0.0035
   // A single level cannot reach it: the linearisation only holds for about
   // a pixel (and a few warps extend that to a few pixels).
   FlowParams flat;
@@ -125,5 +127,5 @@ TEST(OpticalFlowAccuracy, LargeRotationAndZoom) {
   const double t = 6.0 * kPi / 180.0, s = 1.12;
   const auto pair = host::makeWarpedPair(w, h, affine(s * std::cos(t), -s * std::sin(t), s * std::sin(t),
                                                       s * std::cos(t), 4.0, 2.0, w, h), 10);
-  EXPECT_LT(runEpe(pair), 1.0);
+  EXPECT_LT(runEpe(pair), 0.25);  // measured 0.128
 }

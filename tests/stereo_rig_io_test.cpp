@@ -179,6 +179,21 @@ TEST_F(StereoRigIo, BadShapesValuesAndSyntaxAreErrors) {
   expectIo(readR, path("does_not_exist.yml"), "no such file");
 }
 
+TEST_F(StereoRigIo, UnwritableOrIncompleteRigsAreErrors) {
+  StereoRig noSize = rig_;
+  noSize.left.width = noSize.right.width = 0;
+  EXPECT_THROW(writeRig(path("nosize.yml"), noSize), Error);
+  StereoRig mixed = rig_;
+  mixed.right.width = 800;
+  EXPECT_THROW(writeRig(path("mixed.yml"), mixed), Error);
+  try {
+    writeRig(path("no_such_dir/rig.yml"), rig_);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::Io);
+  }
+}
+
 TEST_F(StereoRigIo, CameraFilesInThreeSpellings) {
   writeCamera(path("cam.yml"), rig_.left);
   const Intrinsics a = readCamera(path("cam.yml"));

@@ -6,8 +6,12 @@
 #include "cpu/optical_flow.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <barrier>
 #include <cmath>
-#include <cstring>
+#include <functional>
+#include <latch>
+#include <thread>
 #include <vector>
 
 #include "cpu/cpu_backend.hpp"
@@ -21,14 +25,65 @@ enum Term { kIz, kIx, kIy, kIxx, kIxy, kIyy, kIxz, kIyz, kTerms };
 // smoothness weights) after smoothness().
 enum Coef { kD1, kD2, kA12, kB1, kB2, kPsiS, kWE, kWS, kCoefs };
 
-// Rows of small levels run on one thread: spawning workers costs more than
-// the work below about 16k pixels.
-void forRows(int w, int h, const std::function<void(int, int)>& body) {
-  if (static_cast<long>(w) * h < 16384) {
-    body(0, h);
-  } else {
-    parallelFor(h, body);
+// A band of rows [y0, y1) of the current level.
+struct Rows {
+  int y0, y1;
+};
+
+// Waits until every band has finished the current pass.
+struct Sync {
+  std::barrier<>* barrier = nullptr;
+  void operator()() const {
+    if (barrier) barrier->arrive_and_wait();
   }
+};
+
+// Runs body once per band of rows, each band on its own thread for the
+// whole body: the passes of a level run back to back with a barrier between
+// them, so threads start once per level rather than once per pass (a level
+// has hundreds of passes). Levels below ~16k pixels run on one thread.
+void runBands(int w, int h, const std::function<void(Rows, const Sync&)>& body) {
+  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int bands = static_cast<long>(w) * h < 16384 ? 1 : std::min(hw, std::max(1, h / 8));
+  if (bands == 1) {
+    body({0, h}, Sync{});
+    return;
+  }
+  const int chunk = (h + bands - 1) / bands;
+  const auto band = [&](int b) { return Rows{std::min(h, b * chunk), std::min(h, (b + 1) * chunk)}; };
+  std::barrier<> barrier(bands);
+  const Sync sync{&barrier};
+  // The workers start only once all of them exist: if one cannot be
+  // created, none runs the body (the barrier would wait for it forever) and
+  // the level runs on this thread.
+  std::latch created(1);
+  std::atomic<bool> go{false};
+  std::vector<std::thread> threads;
+  try {
+    for (int b = 1; b < bands; ++b) {
+      threads.emplace_back([&, b] {
+        created.wait();
+        if (go.load()) body(band(b), sync);
+      });
+    }
+    go.store(true);
+  } catch (...) {
+    go.store(false);
+  }
+  created.count_down();
+  if (go.load()) {
+    body(band(0), sync);
+  } else {
+    for (auto& t : threads) t.join();
+    threads.clear();
+    body({0, h}, Sync{});
+  }
+  for (auto& t : threads) t.join();
+}
+
+// One pass over every row, threaded when the level is large enough.
+void forRows(int w, int h, const std::function<void(Rows)>& pass) {
+  runBands(w, h, [&](Rows rows, const Sync&) { pass(rows); });
 }
 
 inline int borderIndex(int i, int n, bool mirror) {
@@ -37,15 +92,6 @@ inline int borderIndex(int i, int n, bool mirror) {
     if (i >= n) i = 2 * (n - 1) - i;
   }
   return std::clamp(i, 0, n - 1);
-}
-
-inline float borderCoord(float x, int n, bool mirror) {
-  const float last = static_cast<float>(n - 1);
-  if (mirror) {
-    if (x < 0.0f) x = -x;
-    if (x > last) x = 2.0f * last - x;
-  }
-  return std::clamp(x, 0.0f, last);
 }
 
 // Bilinear sample of one plane at (x, y), already inside [0,w-1]x[0,h-1].
@@ -67,7 +113,8 @@ struct Border {
 // blur_rows / blur_cols: dst = taps (2r+1) along x / y.
 void blurRows(const float* src, float* dst, int w, int h, const std::vector<float>& taps, Border b) {
   const int r = static_cast<int>(taps.size() / 2);
-  forRows(w, h, [&](int y0, int y1) {
+  forRows(w, h, [&](Rows rows) {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const float* s = src + static_cast<std::size_t>(y) * w;
       float* d = dst + static_cast<std::size_t>(y) * w;
@@ -82,7 +129,8 @@ void blurRows(const float* src, float* dst, int w, int h, const std::vector<floa
 
 void blurCols(const float* src, float* dst, int w, int h, const std::vector<float>& taps, Border b) {
   const int r = static_cast<int>(taps.size() / 2);
-  forRows(w, h, [&](int y0, int y1) {
+  forRows(w, h, [&](Rows rows) {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       float* d = dst + static_cast<std::size_t>(y) * w;
       for (int x = 0; x < w; ++x) {
@@ -101,7 +149,8 @@ void blurCols(const float* src, float* dst, int w, int h, const std::vector<floa
 void downsample(const float* src, int ws, int hs, float* dst, int wd, int hd) {
   const float sx = static_cast<float>(ws) / static_cast<float>(wd);
   const float sy = static_cast<float>(hs) / static_cast<float>(hd);
-  forRows(wd, hd, [&](int y0, int y1) {
+  forRows(wd, hd, [&](Rows rows) {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const float cy = std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hs - 1));
       for (int x = 0; x < wd; ++x) {
@@ -117,8 +166,9 @@ inline float stencil5(float m2, float m1, float p1, float p2) {
   return (m2 - 8.0f * m1 + 8.0f * p1 - p2) * (1.0f / 12.0f);
 }
 
-void gradient(const float* src, float* dx, float* dy, int w, int h, Border b) {
-  forRows(w, h, [&](int y0, int y1) {
+void gradient(const float* src, float* dx, float* dy, int w, int h, Border b, Rows rows) {
+  {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const float* rm2 = src + static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
       const float* rm1 = src + static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
@@ -132,12 +182,13 @@ void gradient(const float* src, float* dx, float* dy, int w, int h, Border b) {
         dy[i] = stencil5(rm2[x], rm1[x], rp1[x], rp2[x]);
       }
     }
-  });
+  }
 }
 
 // hessian: Ixx = Dx(Ix), Ixy = Dy(Ix), Iyy = Dy(Iy) with the same stencil.
-void hessian(const float* ix, const float* iy, float* ixx, float* ixy, float* iyy, int w, int h, Border b) {
-  forRows(w, h, [&](int y0, int y1) {
+void hessian(const float* ix, const float* iy, float* ixx, float* ixy, float* iyy, int w, int h, Border b, Rows rows) {
+  {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const std::size_t om2 = static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
       const std::size_t om1 = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
@@ -152,11 +203,13 @@ void hessian(const float* ix, const float* iy, float* ixx, float* ixy, float* iy
         iyy[i] = stencil5(iy[om2 + x], iy[om1 + x], iy[op1 + x], iy[op2 + x]);
       }
     }
-  });
+  }
 }
 
 // warp: I2 and its derivatives at x + w (bilinear), minus I1's, as the
-// linearised data term's coefficients.
+// linearised data term's coefficients. The derivatives were computed with
+// the border mode, so reads near the edge are clamped or mirrored; a point
+// that leaves frame 2 altogether has no data to match.
 struct BilinearTap {
   std::size_t i00, i01, i10, i11;
   float fx, fy;
@@ -176,14 +229,21 @@ inline BilinearTap bilinearTap(int w, int h, float x, float y) {
 }
 
 void warp(const float* i1, const float* i2, const float* grad1, const float* grad2, const float* flow,
-          float* terms, int w, int h, Border b) {
+          float* terms, int w, int h, Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
-  forRows(w, h, [&](int y0, int y1) {
+  {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       for (int x = 0; x < w; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        const float cx = borderCoord(static_cast<float>(x) + flow[i], w, b.mirror);
-        const float cy = borderCoord(static_cast<float>(y) + flow[n + i], h, b.mirror);
+        const float cx = static_cast<float>(x) + flow[i];
+        const float cy = static_cast<float>(y) + flow[n + i];
+        if (!(cx >= 0.0f && cy >= 0.0f && cx <= static_cast<float>(w - 1) && cy <= static_cast<float>(h - 1))) {
+          // Warped out of frame 2: no data term here (all its coefficients
+          // vanish); the smoothness term fills the flow in.
+          for (int k = 0; k < kTerms; ++k) terms[k * n + i] = 0.0f;
+          continue;
+        }
         const BilinearTap t = bilinearTap(w, h, cx, cy);
         const float i2x = t.sample(grad2);
         const float i2y = t.sample(grad2 + n);
@@ -197,20 +257,21 @@ void warp(const float* i1, const float* i2, const float* grad1, const float* gra
         terms[kIyz * n + i] = i2y - grad1[n + i];
       }
     }
-  });
+  }
 }
 
 // robust: Psi' of the data term at the current increment, the data part of
 // the 2x2 system, and Psi' of the smoothness term from central differences
 // of u + du, v + dv.
 void robust(const float* terms, const float* flow, const float* dflow, float* coef, int w, int h, float gamma,
-            float eps2, Border b) {
+            float eps2, Border b, Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
   const float* u = flow;
   const float* v = flow + n;
   const float* du = dflow;
   const float* dv = dflow + n;
-  forRows(w, h, [&](int y0, int y1) {
+  {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const std::size_t rn = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
       const std::size_t rs = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
@@ -241,18 +302,19 @@ void robust(const float* terms, const float* flow, const float* dflow, float* co
         coef[kPsiS * n + i] = 1.0f / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
       }
     }
-  });
+  }
 }
 
 // smoothness: edge weights alpha (psi_i + psi_j) / 2 to the east and south
 // neighbours (0 across the border: Neumann), the divergence of the current
 // flow into the right-hand side, and the inverse of the diagonal.
-void smoothness(const float* flow, float* coef, int w, int h, float alpha) {
+void smoothness(const float* flow, float* coef, int w, int h, float alpha, Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
   const float* u = flow;
   const float* v = flow + n;
   const float* psi = coef + kPsiS * n;
-  forRows(w, h, [&](int y0, int y1) {
+  {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       for (int x = 0; x < w; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * w + x;
@@ -274,13 +336,13 @@ void smoothness(const float* flow, float* coef, int w, int h, float alpha) {
         coef[kD2 * n + i] = 1.0f / (coef[kD2 * n + i] + sum);
       }
     }
-  });
+  }
 }
 
 // sor: one half-sweep of red-black SOR over the pixels with (x + y) % 2 ==
 // parity. Their neighbours all have the other colour, so the half-sweep's
 // updates are independent and any execution order gives the same result.
-void sor(const float* coef, float* dflow, int w, int h, float omega, int parity) {
+void sor(const float* coef, float* dflow, int w, int h, float omega, int parity, Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
   float* du = dflow;
   float* dv = dflow + n;
@@ -307,7 +369,8 @@ void sor(const float* coef, float* dflow, int w, int h, float omega, int parity)
     relax(i, x + 1 < w ? i + 1 : i, x > 0 ? i - 1 : i, y + 1 < h ? i + w : i, y > 0 ? i - w : i,
           x > 0 ? we[i - 1] : 0.0f, y > 0 ? ws[i - w] : 0.0f);
   };
-  forRows(w, h, [&](int y0, int y1) {
+  {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const int first = (y + parity) & 1;
       if (y == 0 || y == h - 1) {
@@ -327,12 +390,25 @@ void sor(const float* coef, float* dflow, int w, int h, float omega, int parity)
       }
       if (x == w - 1) generic(x, y);
     }
-  });
+  }
 }
 
 // update: w += dw.
-void update(float* flow, const float* dflow, std::size_t n) {
-  for (std::size_t i = 0; i < 2 * n; ++i) flow[i] += dflow[i];
+void update(float* flow, const float* dflow, int w, int h, Rows rows) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  const std::size_t a = static_cast<std::size_t>(rows.y0) * w, e = static_cast<std::size_t>(rows.y1) * w;
+  for (std::size_t i = a; i < e; ++i) {
+    flow[i] += dflow[i];
+    flow[n + i] += dflow[n + i];
+  }
+}
+
+// Sets both planes of dflow to 0 on the band's rows.
+void zero(float* dflow, int w, int h, Rows rows) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  const std::size_t a = static_cast<std::size_t>(rows.y0) * w, e = static_cast<std::size_t>(rows.y1) * w;
+  std::fill(dflow + a, dflow + e, 0.0f);
+  std::fill(dflow + n + a, dflow + n + e, 0.0f);
 }
 
 // upsample: bilinear prolongation of the coarse flow, scaled by the size
@@ -343,7 +419,8 @@ void upsample(const float* coarse, int wc, int hc, float* fine, int wf, int hf) 
   const float sy = static_cast<float>(hc) / static_cast<float>(hf);
   const float gx = static_cast<float>(wf) / static_cast<float>(wc);
   const float gy = static_cast<float>(hf) / static_cast<float>(hc);
-  forRows(wf, hf, [&](int y0, int y1) {
+  forRows(wf, hf, [&](Rows rows) {
+    const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
       const float cy = std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hc - 1));
       for (int x = 0; x < wf; ++x) {
@@ -442,22 +519,33 @@ void opticalFlow(const float* frame1, const float* frame2, int width, int height
     }
     const float* i1 = scratch + l.i1[k];
     const float* i2 = scratch + l.i2[k];
-    gradient(i1, grad1, grad1 + n, w, h, b);
-    gradient(i2, grad2, grad2 + n, w, h, b);
-    hessian(grad2, grad2 + n, grad2 + 2 * n, grad2 + 3 * n, grad2 + 4 * n, w, h, b);
-    for (int outer = 0; outer < params.outerIterations; ++outer) {
-      warp(i1, i2, grad1, grad2, flow, terms, w, h, b);
-      std::fill(dflow, dflow + 2 * n, 0.0f);
-      for (int inner = 0; inner < params.innerIterations; ++inner) {
-        robust(terms, flow, dflow, coef, w, h, params.gamma, eps2, b);
-        smoothness(flow, coef, w, h, params.alpha);
-        for (int it = 0; it < params.sorIterations; ++it) {
-          sor(coef, dflow, w, h, params.omega, 0);
-          sor(coef, dflow, w, h, params.omega, 1);
+    // The whole level in one threaded region; sync() separates the passes.
+    runBands(w, h, [&](Rows r, const Sync& sync) {
+      gradient(i1, grad1, grad1 + n, w, h, b, r);
+      gradient(i2, grad2, grad2 + n, w, h, b, r);
+      sync();
+      hessian(grad2, grad2 + n, grad2 + 2 * n, grad2 + 3 * n, grad2 + 4 * n, w, h, b, r);
+      sync();
+      for (int outer = 0; outer < params.outerIterations; ++outer) {
+        warp(i1, i2, grad1, grad2, flow, terms, w, h, r);
+        zero(dflow, w, h, r);
+        sync();
+        for (int inner = 0; inner < params.innerIterations; ++inner) {
+          robust(terms, flow, dflow, coef, w, h, params.gamma, eps2, b, r);
+          sync();
+          smoothness(flow, coef, w, h, params.alpha, r);
+          sync();
+          for (int it = 0; it < params.sorIterations; ++it) {
+            sor(coef, dflow, w, h, params.omega, 0, r);
+            sync();
+            sor(coef, dflow, w, h, params.omega, 1, r);
+            sync();
+          }
         }
+        update(flow, dflow, w, h, r);
+        sync();
       }
-      update(flow, dflow, n);
-    }
+    });
   }
   // pack: planar u, v -> interleaved 2-channel output.
   const std::size_t n0 = static_cast<std::size_t>(width) * height;

@@ -91,7 +91,7 @@ void encodeOpticalFlow(StageContext& ctx, const FlowParams& params) {
     run(cmd, "gradient", {pyr[1][k], grad2}, {W, H, mirror}, w, h);
     run(cmd, "hessian", {grad2}, {W, H, mirror}, w, h);
     for (int outer = 0; outer < params.outerIterations; ++outer) {
-      run(cmd, "warp", {pyr[0][k], pyr[1][k], grad1, grad2, flow, terms}, {W, H, mirror}, w, h);
+      run(cmd, "warp", {pyr[0][k], pyr[1][k], grad1, grad2, flow, terms}, {W, H}, w, h);
       cmd.fill(dflow, 0u);
       cmd.barrier();
       for (int inner = 0; inner < params.innerIterations; ++inner) {

@@ -107,6 +107,19 @@ FlowEvalReport evaluateFlowDataset(Backend& backend, const std::string& dir, con
       p.regions.emplace_back("without sky", flowErrors(flow, truth, invert(sky)));
     }
     r.pairs.push_back(std::move(p));
+    // The same truth against the previous pair: the Barron et al. flow at
+    // yos9 matches yos8 -> yos9 more closely (docs/optical-flow.md), so both
+    // are reported; the required row is the one above.
+    if (fs::exists(yos / "yos8.tif")) {
+      FlowEvalPair q = runPair(backend, params, "yosemite yos8->yos9 (same truth)", yos / "yos8.tif",
+                               yos / "yos9.tif", yos / "yos9_gt.flo", &flow, &truth);
+      q.regions.emplace_back("with sky", flowErrors(flow, truth));
+      if (fs::exists(yos / "sky_mask.png")) {
+        const auto sky = readMask(yos / "sky_mask.png", q.width, q.height);
+        q.regions.emplace_back("without sky", flowErrors(flow, truth, invert(sky)));
+      }
+      r.pairs.push_back(std::move(q));
+    }
   } else {
     r.skipped.push_back(yos.string());
   }

@@ -151,6 +151,8 @@ cv::FileStorage openForWrite(const std::string& path) {
 void writeRig(const std::string& path, const StereoRig& rig) {
   require(rig.left.width == rig.right.width && rig.left.height == rig.right.height, ErrorCode::InvalidArgument, path,
           "left and right image sizes differ; a rig file holds one image size");
+  require(rig.left.width > 0 && rig.left.height > 0, ErrorCode::InvalidArgument, path,
+          "image size is not set (readRig needs it)");
   cv::FileStorage fs = openForWrite(path);
   fs << "image_width" << rig.left.width << "image_height" << rig.left.height;
   fs << "K1" << toCv(rig.left.K) << "D1" << distortionMat(rig.left.distortion);
@@ -188,6 +190,8 @@ StereoRig readRig(const std::string& path) {
 }
 
 void writeCamera(const std::string& path, const Intrinsics& camera) {
+  require(camera.width > 0 && camera.height > 0, ErrorCode::InvalidArgument, path,
+          "image size is not set (readCamera needs it)");
   cv::FileStorage fs = openForWrite(path);
   fs << "image_width" << camera.width << "image_height" << camera.height;
   fs << "K" << toCv(camera.K) << "D" << distortionMat(camera.distortion);

@@ -7,6 +7,7 @@
 #include "strand/error.hpp"
 #include "strand/pipeline.hpp"
 #include "strand/stages.hpp"
+#include "strand_host/flow_eval_bench.hpp"
 #include "strand_host/stereo_stage_bench.hpp"
 #include "strand_host/synthetic_scene.hpp"
 
@@ -36,6 +37,7 @@ Json StageBenchResult::toJson() const {
 
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
   if (isStereoBenchStage(cfg.stage)) return benchStereoStage(backend, cfg);  // remap, project, deproject, reproject
+  if (cfg.stage == "flow") return benchFlowStage(backend, cfg);  // Brox optical flow, default FlowParams
   require(cfg.stage == "frangi" || cfg.stage == "blur" || cfg.stage == "segment", ErrorCode::InvalidArgument,
           "bench", "unknown stage '" + cfg.stage + "' (expected frangi, blur or segment)");
   require(cfg.frames >= 1, ErrorCode::InvalidArgument, "bench", "--frames must be at least 1");

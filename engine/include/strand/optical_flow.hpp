@@ -20,8 +20,12 @@
 
 namespace strand {
 
-// How an image is read outside its borders (derivative stencils, Gaussian
-// taps, bilinear warping).
+// How an image is read outside its borders: the derivative stencils (so
+// also the derivatives that the warp interpolates), the Gaussian taps and
+// the flow differences of the smoothness term. A pixel whose warped
+// position leaves frame 2 has no data to match: its data term is dropped and
+// the smoothness term fills its flow in (a clamped or mirrored frame would
+// invent matches there and let the flow drift).
 enum class FlowBorder {
   Clamp,   // nearest edge pixel (replicate)
   Mirror,  // reflected about the edge pixel centre: -1 -> 1, w -> w-2
@@ -34,11 +38,11 @@ enum class FlowBorder {
 struct FlowParams {
   // Smoothness weight. Larger: smoother flow, less noise, rounder motion
   // boundaries.
-  float alpha = 0.06f;
+  float alpha = 0.08f;
   // Weight of gradient constancy against grey-value constancy inside the one
   // robust data term; the gradient term keeps the flow right under the
   // brightness changes of real video.
-  float gamma = 10.0f;
+  float gamma = 20.0f;
   // The robust function's epsilon (Brox: 0.001); it only keeps Psi'
   // bounded.
   float epsilon = 0.001f;
@@ -49,8 +53,12 @@ struct FlowParams {
   // Gaussian pre-smoothing of both frames at full resolution, in pixels
   // (0 turns it off). Removes aliasing and noise before the derivatives.
   float presmooth = 0.8f;
-  // The coarsest level keeps min(width, height) >= minLevelSize.
-  int minLevelSize = 16;
+  // The coarsest level keeps min(width, height) >= minLevelSize. The
+  // linearisation reaches about 1-2 px per level, so the coarsest level must
+  // shrink the largest motion to that: with 8, a 120-pixel-high frame takes
+  // ~20 px and a 436-pixel-high one ~80 px. Smaller levels cost nothing
+  // measurable (their area is tiny).
+  int minLevelSize = 8;
   // Number of pyramid levels; 0 picks the most that minLevelSize allows.
   int levels = 0;
   // Fixed-point (warping) iterations per level.
@@ -59,9 +67,9 @@ struct FlowParams {
   // recomputed from the current increment this many times.
   int innerIterations = 2;
   // Red-black SOR sweeps per inner iteration (one sweep = red then black).
-  int sorIterations = 15;
+  int sorIterations = 10;
   // SOR relaxation, 0 < omega < 2.
-  float omega = 1.85f;
+  float omega = 1.9f;
   FlowBorder border = FlowBorder::Clamp;
 
   // Throws InvalidArgument naming the offending parameter. With width and

@@ -1,0 +1,324 @@
+// strand_flow_bench: the Brox flow stage on every backend next to OpenCV's
+// DeepFlow (cv::optflow) and DIS (cv::DISOpticalFlow, medium preset) on the
+// MPI-Sintel pairs, at 1024x436 (native) and 640x480 (frames and truth
+// resampled). One table of time per frame and EPE over all valid pixels.
+//
+//   strand_flow_bench --dataset ../shared/data/flow [--sizes 640x480,1024x436]
+//       [--methods cpu,vulkan,opencl,deepflow,dis] [--frames N] [--warmup N]
+//       [--json OUT.json] [--markdown OUT.md]
+//
+// Time per frame: wall clock per pair, median of --frames runs after
+// --warmup. For the strand backends it is submit-to-results of a one-slot
+// video pipeline (frames uploaded, flow read back), and the stage's device
+// time is reported beside it; for OpenCV it is calc(). Every method gets the
+// same 8-bit-equivalent grey frames (luma of the PNGs).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/optflow.hpp>
+#include <opencv2/video/tracking.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "strand/convert.hpp"
+#include "strand/device.hpp"
+#include "strand/error.hpp"
+#include "strand/optical_flow.hpp"
+#include "strand/pipeline.hpp"
+#include "strand_host/args.hpp"
+#include "strand_host/flo_io.hpp"
+#include "strand_host/flow_eval.hpp"
+#include "strand_host/image_io.hpp"
+#include "strand_host/json.hpp"
+#include "strand_host/stage_bench.hpp"
+
+using namespace strand;
+using namespace strand::host;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Pair {
+  std::string name;
+  Image frame1, frame2, truth;
+  std::vector<std::uint8_t> valid;
+};
+
+struct Row {
+  std::string method, device;
+  int width = 0, height = 0;
+  double wallMs = 0, deviceMs = -1;  // median over the pairs' medians
+  std::map<std::string, double> epe;  // per pair
+  std::string note;
+};
+
+std::vector<std::string> split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+// Frames to 8-bit grey and back, so every method sees the same quantised
+// values (DeepFlow and DIS take CV_8UC1).
+cv::Mat to8u(const Image& im) {
+  cv::Mat m;
+  toMat(im).convertTo(m, CV_8U, 255.0);
+  return m;
+}
+Image from8u(const cv::Mat& m) { return toGrey(m); }
+
+std::vector<std::uint8_t> readMask(const fs::path& p, int w, int h) {
+  std::vector<std::uint8_t> valid(static_cast<std::size_t>(w) * h, 1);
+  if (!fs::exists(p)) return valid;
+  const Image m = readGrey(p.string());
+  require(m.width() == w && m.height() == h, ErrorCode::Io, p.string(), "mask size differs from the frames");
+  for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.data()[i] == 0.0f;
+  return valid;
+}
+
+// Resamples a pair to w x h: frames with area/linear interpolation, the
+// truth with nearest neighbour (no mixing across motion boundaries) scaled
+// per axis, the mask with nearest neighbour.
+Pair resample(const Pair& p, int w, int h) {
+  if (p.frame1.width() == w && p.frame1.height() == h) return p;
+  Pair out;
+  out.name = p.name;
+  const int interp = w < p.frame1.width() ? cv::INTER_AREA : cv::INTER_LINEAR;
+  cv::Mat a, b;
+  cv::resize(to8u(p.frame1), a, cv::Size(w, h), 0, 0, interp);
+  cv::resize(to8u(p.frame2), b, cv::Size(w, h), 0, 0, interp);
+  out.frame1 = from8u(a);
+  out.frame2 = from8u(b);
+  cv::Mat t;
+  cv::resize(toMat(p.truth), t, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
+  out.truth = fromMat(t);
+  const float sx = static_cast<float>(w) / static_cast<float>(p.frame1.width());
+  const float sy = static_cast<float>(h) / static_cast<float>(p.frame1.height());
+  for (std::size_t i = 0; i < out.truth.pixelCount(); ++i) {
+    float& u = out.truth.data()[2 * i];
+    float& v = out.truth.data()[2 * i + 1];
+    if (isKnownFlow(u, v)) {
+      u *= sx;
+      v *= sy;
+    }
+  }
+  cv::Mat m(p.frame1.height(), p.frame1.width(), CV_8U), mr;
+  std::copy(p.valid.begin(), p.valid.end(), m.data);
+  cv::resize(m, mr, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
+  out.valid.assign(mr.data, mr.data + mr.total());
+  return out;
+}
+
+std::vector<Pair> loadSintel(const std::string& dir) {
+  const fs::path root = fs::path(dir) / "sintel";
+  require(fs::is_directory(root), ErrorCode::Io, root.string(), "no sintel folder (expected DATASET/sintel/<seq>/)");
+  std::vector<fs::path> seqs;
+  for (const auto& e : fs::directory_iterator(root)) {
+    if (e.is_directory() && fs::exists(e.path() / "gt" / "frame_0002.flo")) seqs.push_back(e.path());
+  }
+  std::sort(seqs.begin(), seqs.end());
+  require(!seqs.empty(), ErrorCode::Io, root.string(), "no Sintel pairs found");
+  std::vector<Pair> pairs;
+  for (const auto& s : seqs) {
+    Pair p;
+    p.name = s.filename().string();
+    // Quantise once through 8 bits: the PNGs are 8-bit already.
+    p.frame1 = from8u(to8u(readGrey((s / "frame_0002.png").string())));
+    p.frame2 = from8u(to8u(readGrey((s / "frame_0003.png").string())));
+    p.truth = readFlo((s / "gt" / "frame_0002.flo").string());
+    p.valid = readMask(s / "gt" / "invalid" / "frame_0002.png", p.frame1.width(), p.frame1.height());
+    pairs.push_back(std::move(p));
+  }
+  return pairs;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+Row runStrand(const std::string& backendName, const std::vector<Pair>& pairs, int w, int h, int frames,
+              int warmup) {
+  DeviceRequest req;
+  req.backend = backendName;
+  auto be = createBackend(req);
+  Row row;
+  row.method = "strand " + backendName;
+  row.device = be->info().name;
+  row.width = w;
+  row.height = h;
+  PipelineOptions opt;
+  opt.inputs = {{"previous", 1}, {"image", 1}};
+  opt.framesInFlight = 1;
+  opt.warmupFrames = 0;
+  opt.readback = {"flow"};
+  Pipeline pipe(*be, w, h, opt);
+  pipe.add(makeOpticalFlowStage(FlowParams{}));
+  std::vector<double> wall, dev;
+  for (const Pair& p : pairs) {
+    std::vector<double> pw, pd;
+    Image flow;
+    for (int i = 0; i < warmup + frames; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      FrameResult r = pipe.wait(pipe.submit({{"previous", p.frame1}, {"image", p.frame2}}));
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (i >= warmup) {
+        pw.push_back(ms);
+        pd.push_back(r.stageTimes.empty() ? 0.0 : r.stageTimes[0].ms);
+      }
+      flow = std::move(r.outputs.at("flow"));
+    }
+    wall.push_back(median(pw));
+    dev.push_back(median(pd));
+    row.epe[p.name] = flowErrors(flow, p.truth, p.valid).epe;
+    std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(), wall.back(),
+                 row.epe[p.name]);
+  }
+  row.wallMs = median(wall);
+  row.deviceMs = median(dev);
+  return row;
+}
+
+Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, int h, int frames, int warmup) {
+  Row row;
+  row.width = w;
+  row.height = h;
+  row.device = "OpenCV " CV_VERSION ", " + std::to_string(cv::getNumThreads()) + " threads";
+  cv::Ptr<cv::DenseOpticalFlow> algo;
+  if (method == "deepflow") {
+    row.method = "OpenCV DeepFlow";
+    algo = cv::optflow::createOptFlow_DeepFlow();
+  } else {
+    row.method = "OpenCV DIS (medium)";
+    algo = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+  }
+  std::vector<double> wall;
+  for (const Pair& p : pairs) {
+    const cv::Mat a = to8u(p.frame1), b = to8u(p.frame2);
+    std::vector<double> pw;
+    cv::Mat flow;
+    for (int i = 0; i < warmup + frames; ++i) {
+      flow.release();  // DIS reuses a given flow as its initialisation
+      const auto t0 = std::chrono::steady_clock::now();
+      algo->calc(a, b, flow);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (i >= warmup) pw.push_back(ms);
+    }
+    wall.push_back(median(pw));
+    row.epe[p.name] = flowErrors(fromMat(flow), p.truth, p.valid).epe;
+    std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(), wall.back(),
+                 row.epe[p.name]);
+  }
+  row.wallMs = median(wall);
+  return row;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    Args args(argc, argv, 1, {"dataset", "sizes", "methods", "frames", "warmup", "json", "markdown"}, {});
+    const auto dataset = args.value("dataset");
+    require(dataset.has_value(), ErrorCode::InvalidArgument, "strand_flow_bench",
+            "--dataset DIR is required (e.g. ../shared/data/flow)");
+    const int frames = args.integer("frames", 3), warmup = args.integer("warmup", 1);
+    require(frames >= 1 && warmup >= 0, ErrorCode::InvalidArgument, "strand_flow_bench", "bad --frames/--warmup");
+    const auto methods = split(args.value("methods", "cpu,vulkan,opencl,deepflow,dis"));
+    const auto sizes = split(args.value("sizes", "640x480,1024x436"));
+    const std::vector<Pair> native = loadSintel(*dataset);
+
+    std::vector<Row> rows;
+    for (const auto& size : sizes) {
+      const auto [w, h] = parseSize(size);
+      std::vector<Pair> pairs;
+      for (const auto& p : native) pairs.push_back(resample(p, w, h));
+      for (const auto& m : methods) {
+        try {
+          if (m == "deepflow" || m == "dis") {
+            rows.push_back(runOpenCv(m, pairs, w, h, frames, warmup));
+          } else {
+            rows.push_back(runStrand(m, pairs, w, h, frames, warmup));
+          }
+        } catch (const Error& e) {
+          if (e.code() != ErrorCode::BackendUnavailable) throw;
+          Row r;
+          r.method = "strand " + m;
+          r.width = w;
+          r.height = h;
+          r.note = std::string("unavailable: ") + e.what();
+          rows.push_back(r);
+        }
+      }
+    }
+
+    std::string md = "| method | device | size | ms/frame (wall) | ms/frame (device) |";
+    for (const auto& p : native) md += " EPE " + p.name + " |";
+    md += "\n|---|---|---|---:|---:|";
+    for (std::size_t i = 0; i < native.size(); ++i) md += "---:|";
+    md += "\n";
+    Json jrows = Json::array();
+    char buf[128];
+    for (const Row& r : rows) {
+      md += "| " + r.method + " | " + (r.note.empty() ? r.device : r.note) + " | " + std::to_string(r.width) + "x" +
+            std::to_string(r.height) + " | ";
+      if (!r.note.empty()) {
+        md += "| |";
+        for (std::size_t i = 0; i < native.size(); ++i) md += " |";
+        md += "\n";
+        continue;
+      }
+      std::snprintf(buf, sizeof buf, "%.1f | ", r.wallMs);
+      md += buf;
+      if (r.deviceMs >= 0) {
+        std::snprintf(buf, sizeof buf, "%.1f |", r.deviceMs);
+        md += buf;
+      } else {
+        md += "- |";
+      }
+      Json epe = Json::object();
+      for (const auto& p : native) {
+        std::snprintf(buf, sizeof buf, " %.3f |", r.epe.at(p.name));
+        md += buf;
+        epe.set(p.name, r.epe.at(p.name));
+      }
+      md += "\n";
+      Json j = Json::object();
+      j.set("method", r.method).set("device", r.device).set("width", r.width).set("height", r.height);
+      j.set("wall_ms", r.wallMs);
+      if (r.deviceMs >= 0) j.set("device_ms", r.deviceMs);
+      j.set("epe_all", epe);
+      jrows.push(j);
+    }
+    Json out = Json::object();
+    out.set("benchmark", "optical flow, Sintel pairs (EPE over all valid pixels)")
+        .set("frames", frames)
+        .set("warmup", warmup)
+        .set("rows", jrows);
+    std::printf("%s", md.c_str());
+    if (auto j = args.value("json")) {
+      std::FILE* f = std::fopen(j->c_str(), "w");
+      require(f != nullptr, ErrorCode::Io, *j, "cannot write");
+      std::fprintf(f, "%s\n", out.dump(2).c_str());
+      std::fclose(f);
+    }
+    if (auto m = args.value("markdown")) {
+      std::FILE* f = std::fopen(m->c_str(), "w");
+      require(f != nullptr, ErrorCode::Io, *m, "cannot write");
+      std::fputs(md.c_str(), f);
+      std::fclose(f);
+    }
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "strand_flow_bench: error: %s\n", e.what());
+    return 2;
+  }
+}
