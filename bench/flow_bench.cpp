@@ -52,7 +52,7 @@ struct Pair {
 struct Row {
   std::string method, device;
   int width = 0, height = 0;
-  double wallMs = 0, deviceMs = -1;  // median over the pairs' medians
+  double wallMs = 0, deviceMs = -1;   // median over the pairs' medians
   std::map<std::string, double> epe;  // per pair
   std::string note;
 };
@@ -73,7 +73,9 @@ cv::Mat to8u(const Image& im) {
   toMat(im).convertTo(m, CV_8U, 255.0);
   return m;
 }
-Image from8u(const cv::Mat& m) { return toGrey(m); }
+Image from8u(const cv::Mat& m) {
+  return toGrey(m);
+}
 
 std::vector<std::uint8_t> readMask(const fs::path& p, int w, int h) {
   std::vector<std::uint8_t> valid(static_cast<std::size_t>(w) * h, 1);
@@ -119,7 +121,8 @@ Pair resample(const Pair& p, int w, int h) {
 
 std::vector<Pair> loadSintel(const std::string& dir) {
   const fs::path root = fs::path(dir) / "sintel";
-  require(fs::is_directory(root), ErrorCode::Io, root.string(), "no sintel folder (expected DATASET/sintel/<seq>/)");
+  require(fs::is_directory(root), ErrorCode::Io, root.string(),
+          "no sintel folder (expected DATASET/sintel/<seq>/)");
   std::vector<fs::path> seqs;
   for (const auto& e : fs::directory_iterator(root)) {
     if (e.is_directory() && fs::exists(e.path() / "gt" / "frame_0002.flo")) seqs.push_back(e.path());
@@ -170,7 +173,8 @@ Row runStrand(const std::string& backendName, const std::vector<Pair>& pairs, in
     for (int i = 0; i < warmup + frames; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
       FrameResult r = pipe.wait(pipe.submit({{"previous", p.frame1}, {"image", p.frame2}}));
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i >= warmup) {
         pw.push_back(ms);
         pd.push_back(r.stageTimes.empty() ? 0.0 : r.stageTimes[0].ms);
@@ -180,15 +184,16 @@ Row runStrand(const std::string& backendName, const std::vector<Pair>& pairs, in
     wall.push_back(median(pw));
     dev.push_back(median(pd));
     row.epe[p.name] = flowErrors(flow, p.truth, p.valid).epe;
-    std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(), wall.back(),
-                 row.epe[p.name]);
+    std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(),
+                 wall.back(), row.epe[p.name]);
   }
   row.wallMs = median(wall);
   row.deviceMs = median(dev);
   return row;
 }
 
-Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, int h, int frames, int warmup) {
+Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, int h, int frames,
+              int warmup) {
   Row row;
   row.width = w;
   row.height = h;
@@ -210,13 +215,14 @@ Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, 
       flow.release();  // DIS reuses a given flow as its initialisation
       const auto t0 = std::chrono::steady_clock::now();
       algo->calc(a, b, flow);
-      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       if (i >= warmup) pw.push_back(ms);
     }
     wall.push_back(median(pw));
     row.epe[p.name] = flowErrors(fromMat(flow), p.truth, p.valid).epe;
-    std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(), wall.back(),
-                 row.epe[p.name]);
+    std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(),
+                 wall.back(), row.epe[p.name]);
   }
   row.wallMs = median(wall);
   return row;
@@ -231,7 +237,8 @@ int main(int argc, char** argv) {
     require(dataset.has_value(), ErrorCode::InvalidArgument, "strand_flow_bench",
             "--dataset DIR is required (e.g. ../shared/data/flow)");
     const int frames = args.integer("frames", 3), warmup = args.integer("warmup", 1);
-    require(frames >= 1 && warmup >= 0, ErrorCode::InvalidArgument, "strand_flow_bench", "bad --frames/--warmup");
+    require(frames >= 1 && warmup >= 0, ErrorCode::InvalidArgument, "strand_flow_bench",
+            "bad --frames/--warmup");
     const auto methods = split(args.value("methods", "cpu,vulkan,opencl,deepflow,dis"));
     const auto sizes = split(args.value("sizes", "640x480,1024x436"));
     const std::vector<Pair> native = loadSintel(*dataset);
@@ -268,8 +275,8 @@ int main(int argc, char** argv) {
     Json jrows = Json::array();
     char buf[128];
     for (const Row& r : rows) {
-      md += "| " + r.method + " | " + (r.note.empty() ? r.device : r.note) + " | " + std::to_string(r.width) + "x" +
-            std::to_string(r.height) + " | ";
+      md += "| " + r.method + " | " + (r.note.empty() ? r.device : r.note) + " | " + std::to_string(r.width) +
+            "x" + std::to_string(r.height) + " | ";
       if (!r.note.empty()) {
         md += "| |";
         for (std::size_t i = 0; i < native.size(); ++i) md += " |";

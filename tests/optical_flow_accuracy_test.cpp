@@ -103,8 +103,8 @@ TEST(OpticalFlowAccuracy, ObjectOverStaticBackground) {
   }
   const auto obj = host::flowErrors(flow, pair.truth, object);
   const auto bg = host::flowErrors(flow, pair.truth, background);
-  std::printf("    object EPE %.4f px (%ld px), background EPE %.4f px (%ld px)\n", obj.epe, obj.pixels, bg.epe,
-              bg.pixels);
+  std::printf("    object EPE %.4f px (%ld px), background EPE %.4f px (%ld px)\n", obj.epe, obj.pixels,
+              bg.epe, bg.pixels);
   ASSERT_GT(obj.pixels, 1000);
   ASSERT_GT(bg.pixels, 4000);
   EXPECT_LT(obj.epe, 0.06);  // measured 0.026
@@ -125,7 +125,7 @@ TEST(OpticalFlowAccuracy, LargeDisplacementNeedsThePyramid) {
 TEST(OpticalFlowAccuracy, LargeRotationAndZoom) {
   const int w = 160, h = 120;
   const double t = 6.0 * kPi / 180.0, s = 1.12;
-  const auto pair = host::makeWarpedPair(w, h, affine(s * std::cos(t), -s * std::sin(t), s * std::sin(t),
-                                                      s * std::cos(t), 4.0, 2.0, w, h), 10);
+  const auto pair = host::makeWarpedPair(
+      w, h, affine(s * std::cos(t), -s * std::sin(t), s * std::sin(t), s * std::cos(t), 4.0, 2.0, w, h), 10);
   EXPECT_LT(runEpe(pair), 0.25);  // measured 0.128
 }

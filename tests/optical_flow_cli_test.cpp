@@ -4,6 +4,8 @@
 // needed), and exit code 2 with a one-line error for each kind of bad input.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -11,10 +13,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "cpu/cpu_backend.hpp"
+#include "strand/convert.hpp"
 #include "strand/optical_flow.hpp"
 #include "strand_host/flo_io.hpp"
 #include "strand_host/flow_eval_synthetic.hpp"
@@ -34,7 +35,8 @@ cv::Mat to8u(const Image& im) {
   cv::Mat m(im.height(), im.width(), CV_8U);
   for (int y = 0; y < im.height(); ++y)
     for (int x = 0; x < im.width(); ++x)
-      m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(im.at(x, y), 0.0f, 1.0f)));
+      m.at<std::uint8_t>(y, x) =
+          static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(im.at(x, y), 0.0f, 1.0f)));
   return m;
 }
 
@@ -75,7 +77,8 @@ class FlowCli : public ::testing::Test {
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
     EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos) << "error should mention '" << mention << "': " << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos)
+        << "error should mention '" << mention << "': " << r.err;
   }
   std::string binary_;
   fs::path dir_;
@@ -85,8 +88,9 @@ class FlowCli : public ::testing::Test {
 }  // namespace
 
 TEST_F(FlowCli, FlowFileAndPictureReadBack) {
-  const CliRun r = run("flow " + path("a.png") + " " + path("b.png") + " " + path("w.flo") +
-                       " --backend cpu --visualize " + path("w.png") + " --outer 4 --alpha 0.1 --border mirror");
+  const CliRun r =
+      run("flow " + path("a.png") + " " + path("b.png") + " " + path("w.flo") +
+          " --backend cpu --visualize " + path("w.png") + " --outer 4 --alpha 0.1 --border mirror");
   ASSERT_EQ(r.code, 0) << r.err;
   const Image flow = host::readFlo(path("w.flo"));
   ASSERT_EQ(flow.width(), 80);
@@ -116,9 +120,13 @@ TEST_F(FlowCli, SixteenBitAndColourFrames) {
   cv::cvtColor(cv::imread(path("b.png"), cv::IMREAD_GRAYSCALE), bc, cv::COLOR_GRAY2BGR);
   cv::imwrite(path("ac.png"), ac);
   cv::imwrite(path("bc.png"), bc);
-  ASSERT_EQ(run("flow " + path("a.png") + " " + path("b.png") + " " + path("g.flo") + " --backend cpu").code, 0);
-  ASSERT_EQ(run("flow " + path("a16.png") + " " + path("b16.png") + " " + path("s.flo") + " --backend cpu").code, 0);
-  ASSERT_EQ(run("flow " + path("ac.png") + " " + path("bc.png") + " " + path("c.flo") + " --backend cpu").code, 0);
+  ASSERT_EQ(run("flow " + path("a.png") + " " + path("b.png") + " " + path("g.flo") + " --backend cpu").code,
+            0);
+  ASSERT_EQ(
+      run("flow " + path("a16.png") + " " + path("b16.png") + " " + path("s.flo") + " --backend cpu").code,
+      0);
+  ASSERT_EQ(
+      run("flow " + path("ac.png") + " " + path("bc.png") + " " + path("c.flo") + " --backend cpu").code, 0);
   const Image g = host::readFlo(path("g.flo"));
   // x 257 / 65535 == / 255, and grey -> BGR -> luma is the identity.
   EXPECT_LT(test::maxAbsDiff(g, host::readFlo(path("s.flo"))), 1e-4f);

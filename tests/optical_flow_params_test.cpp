@@ -36,7 +36,8 @@ Image texture(int w, int h, float phase = 0.0f) {
   Image im(w, h, 1);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      im.at(x, y) = 0.5f + 0.2f * std::sin(0.4f * x + phase) * std::cos(0.3f * y) + 0.1f * std::sin(0.9f * (x + y));
+      im.at(x, y) =
+          0.5f + 0.2f * std::sin(0.4f * x + phase) * std::cos(0.3f * y) + 0.1f * std::sin(0.9f * (x + y));
   return im;
 }
 
@@ -111,8 +112,8 @@ TEST(OpticalFlowParams, PyramidThatCannotBeBuilt) {
   expectError([&] { p.validate(64, 48); }, ErrorCode::InvalidArgument, "cannot build a pyramid of 20 levels");
   // Through the pipeline and estimateFlow as well.
   auto be = cpu::create();
-  expectError([&] { (void)estimateFlow(*be, texture(64, 48), texture(64, 48), p); }, ErrorCode::InvalidArgument,
-              "cannot build a pyramid");
+  expectError([&] { (void)estimateFlow(*be, texture(64, 48), texture(64, 48), p); },
+              ErrorCode::InvalidArgument, "cannot build a pyramid");
   PipelineOptions opt;
   opt.inputs = {{"previous", 1}, {"image", 1}};
   Pipeline pipe(*be, 5, 5, opt);
@@ -159,8 +160,8 @@ TEST(OpticalFlowParams, FramesOfDifferentSizes) {
 
 TEST(OpticalFlowParams, EmptyOrNonFiniteFrames) {
   auto be = cpu::create();
-  expectError([&] { (void)estimateFlow(*be, Image(), texture(64, 48), FlowParams{}); }, ErrorCode::InvalidImage,
-              "empty");
+  expectError([&] { (void)estimateFlow(*be, Image(), texture(64, 48), FlowParams{}); },
+              ErrorCode::InvalidImage, "empty");
   Image nan = texture(64, 48);
   nan.at(10, 20) = std::numeric_limits<float>::quiet_NaN();
   expectError([&] { (void)estimateFlow(*be, texture(64, 48), nan, FlowParams{}); }, ErrorCode::InvalidImage,

@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
-#include <regex>
 #include <sstream>
 #include <unistd.h>
 
@@ -140,14 +139,10 @@ TEST_F(StereoRigIo, BadShapesValuesAndSyntaxAreErrors) {
   const std::string full = slurp(path("rig.yml"));
   auto readR = [](const std::string& f) { readRig(f); };
   // A 2x2 K1.
-  std::string bad = std::regex_replace(full, std::regex("K1: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: \\[[^\\]]*\\]"),
-                                       "K1: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 1., 0., 0., 1. ]");
-  ASSERT_NE(bad, full);
+  std::string bad = withoutField(full, "K1") + "K1: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 1., 0., 0., 1. ]\n";
   expectIo(readR, write("k2x2.yml", bad), "'K1': expected 3x3, got 2x2");
   // A non-finite T.
-  bad = std::regex_replace(full, std::regex("(T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: \\[ )[^,]*,"),
-                           "$1.nan,");
-  ASSERT_NE(bad, full);
+  bad = withoutField(full, "T") + "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ .nan, 0., 0. ]\n";
   expectIo(readR, write("tnan.yml", bad), "'T': contains a non-finite value");
   // A scalar where a matrix belongs.
   expectIo(readR, write("rscalar.yml", withoutField(full, "R") + "R: 3\n"), "'R': not a matrix");
@@ -166,9 +161,8 @@ TEST_F(StereoRigIo, BadShapesValuesAndSyntaxAreErrors) {
   writeRig(path("zerot.yml"), zeroT);
   expectIo(readR, path("zerot.yml"), "zero baseline");
   // Unsupported distortion terms.
-  bad = std::regex_replace(full, std::regex("D1: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: \\[[^\\]]*\\]"),
-                           "D1: !!opencv-matrix\n   rows: 1\n   cols: 8\n   dt: d\n   data: [ 0., 0., 0., 0., 0., 0.5, 0., 0. ]");
-  ASSERT_NE(bad, full);
+  bad = withoutField(full, "D1") +
+        "D1: !!opencv-matrix\n   rows: 1\n   cols: 8\n   dt: d\n   data: [ 0., 0., 0., 0., 0., 0.5, 0., 0. ]\n";
   expectIo(readR, write("rational.yml", bad), "only k1, k2, p1, p2, k3");
   // Malformed syntax, an empty file, not a map, a missing file.
   expectIo(readR, write("garbage.yml", "%YAML:1.0\nK1: [ 1, 2\n  : : ::\n"), "malformed calibration file");
@@ -242,9 +236,9 @@ TEST_F(StereoRigIo, MirrorFileRoundTripAndConsistency) {
   EXPECT_EQ(back.iterations, 7);
   // G that disagrees with n and d, a non-unit normal, a missing field.
   const std::string full = slurp(path("mirror.yml"));
-  std::string bad = std::regex_replace(full, std::regex("mirror_distance: [^\n]*"), "mirror_distance: 3000.");
+  std::string bad = withoutField(full, "mirror_distance") + "mirror_distance: 3000.\n";
   expectIo([](const std::string& f) { readMirror(f); }, write("badg.yml", bad), "'G'");
-  bad = std::regex_replace(full, std::regex("mirror_distance: [^\n]*"), "mirror_distance: -1.");
+  bad = withoutField(full, "mirror_distance") + "mirror_distance: -1.\n";
   expectIo([](const std::string& f) { readMirror(f); }, write("negd.yml", bad), "'mirror_distance'");
   expectIo([](const std::string& f) { readMirror(f); }, write("non.yml", withoutField(full, "mirror_normal")),
            "'mirror_normal'");

@@ -19,10 +19,13 @@ std::string num(float v) {
 }
 
 void requireFinite(float v, const char* name) {
-  require(std::isfinite(v), ErrorCode::InvalidArgument, kCtx, std::string(name) + " must be finite, got " + num(v));
+  require(std::isfinite(v), ErrorCode::InvalidArgument, kCtx,
+          std::string(name) + " must be finite, got " + num(v));
 }
 
-int levelSize(int size, double scale) { return std::max(1, static_cast<int>(std::lround(size * scale))); }
+int levelSize(int size, double scale) {
+  return std::max(1, static_cast<int>(std::lround(size * scale)));
+}
 
 }  // namespace
 
@@ -39,11 +42,13 @@ void FlowParams::validate(int width, int height) const {
   require(eta > 0.0f && eta < 1.0f, ErrorCode::InvalidArgument, kCtx,
           "eta (scale factor) must be in (0, 1), got " + num(eta));
   // Below 0.3 a level skips most of the detail of the one above it.
-  require(eta >= 0.3f, ErrorCode::InvalidArgument, kCtx, "eta (scale factor) must be at least 0.3, got " + num(eta));
+  require(eta >= 0.3f, ErrorCode::InvalidArgument, kCtx,
+          "eta (scale factor) must be at least 0.3, got " + num(eta));
   require(presmooth >= 0.0f && presmooth <= 16.0f, ErrorCode::InvalidArgument, kCtx,
           "presmooth sigma must be in [0, 16] pixels, got " + num(presmooth));
-  require(minLevelSize >= 4, ErrorCode::InvalidArgument, kCtx,
-          "min level size must be at least 4 pixels (the 5-point stencil), got " + std::to_string(minLevelSize));
+  require(
+      minLevelSize >= 4, ErrorCode::InvalidArgument, kCtx,
+      "min level size must be at least 4 pixels (the 5-point stencil), got " + std::to_string(minLevelSize));
   require(levels >= 0 && levels <= 100, ErrorCode::InvalidArgument, kCtx,
           "levels must be 0 (auto) .. 100, got " + std::to_string(levels));
   require(outerIterations >= 1 && outerIterations <= 1000, ErrorCode::InvalidArgument, kCtx,
@@ -61,7 +66,8 @@ void FlowParams::validate(int width, int height) const {
 
 std::vector<FlowLevel> flowPyramid(const FlowParams& params, int width, int height) {
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
-  require(width > 0 && height > 0, ErrorCode::InvalidArgument, kCtx, "frame size must be positive, got " + size);
+  require(width > 0 && height > 0, ErrorCode::InvalidArgument, kCtx,
+          "frame size must be positive, got " + size);
   require(std::min(width, height) >= params.minLevelSize, ErrorCode::InvalidArgument, kCtx,
           "cannot build a pyramid: the " + size + " frame is smaller than the min level size " +
               std::to_string(params.minLevelSize));

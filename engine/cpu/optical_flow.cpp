@@ -14,8 +14,6 @@
 #include <thread>
 #include <vector>
 
-#include "cpu/cpu_backend.hpp"
-
 namespace strand::cpu {
 namespace {
 
@@ -152,9 +150,11 @@ void downsample(const float* src, int ws, int hs, float* dst, int wd, int hd) {
   forRows(wd, hd, [&](Rows rows) {
     const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
-      const float cy = std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hs - 1));
+      const float cy =
+          std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hs - 1));
       for (int x = 0; x < wd; ++x) {
-        const float cx = std::clamp((static_cast<float>(x) + 0.5f) * sx - 0.5f, 0.0f, static_cast<float>(ws - 1));
+        const float cx =
+            std::clamp((static_cast<float>(x) + 0.5f) * sx - 0.5f, 0.0f, static_cast<float>(ws - 1));
         dst[static_cast<std::size_t>(y) * wd + x] = bilinear(src, ws, hs, cx, cy);
       }
     }
@@ -167,41 +167,38 @@ inline float stencil5(float m2, float m1, float p1, float p2) {
 }
 
 void gradient(const float* src, float* dx, float* dy, int w, int h, Border b, Rows rows) {
-  {
-    const int y0 = rows.y0, y1 = rows.y1;
-    for (int y = y0; y < y1; ++y) {
-      const float* rm2 = src + static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
-      const float* rm1 = src + static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
-      const float* rp1 = src + static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
-      const float* rp2 = src + static_cast<std::size_t>(borderIndex(y + 2, h, b.mirror)) * w;
-      const float* r = src + static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        dx[i] = stencil5(r[borderIndex(x - 2, w, b.mirror)], r[borderIndex(x - 1, w, b.mirror)],
-                         r[borderIndex(x + 1, w, b.mirror)], r[borderIndex(x + 2, w, b.mirror)]);
-        dy[i] = stencil5(rm2[x], rm1[x], rp1[x], rp2[x]);
-      }
+  const int y0 = rows.y0, y1 = rows.y1;
+  for (int y = y0; y < y1; ++y) {
+    const float* rm2 = src + static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
+    const float* rm1 = src + static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
+    const float* rp1 = src + static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
+    const float* rp2 = src + static_cast<std::size_t>(borderIndex(y + 2, h, b.mirror)) * w;
+    const float* r = src + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      dx[i] = stencil5(r[borderIndex(x - 2, w, b.mirror)], r[borderIndex(x - 1, w, b.mirror)],
+                       r[borderIndex(x + 1, w, b.mirror)], r[borderIndex(x + 2, w, b.mirror)]);
+      dy[i] = stencil5(rm2[x], rm1[x], rp1[x], rp2[x]);
     }
   }
 }
 
 // hessian: Ixx = Dx(Ix), Ixy = Dy(Ix), Iyy = Dy(Iy) with the same stencil.
-void hessian(const float* ix, const float* iy, float* ixx, float* ixy, float* iyy, int w, int h, Border b, Rows rows) {
-  {
-    const int y0 = rows.y0, y1 = rows.y1;
-    for (int y = y0; y < y1; ++y) {
-      const std::size_t om2 = static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
-      const std::size_t om1 = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
-      const std::size_t op1 = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
-      const std::size_t op2 = static_cast<std::size_t>(borderIndex(y + 2, h, b.mirror)) * w;
-      const std::size_t o = static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = o + x;
-        ixx[i] = stencil5(ix[o + borderIndex(x - 2, w, b.mirror)], ix[o + borderIndex(x - 1, w, b.mirror)],
-                          ix[o + borderIndex(x + 1, w, b.mirror)], ix[o + borderIndex(x + 2, w, b.mirror)]);
-        ixy[i] = stencil5(ix[om2 + x], ix[om1 + x], ix[op1 + x], ix[op2 + x]);
-        iyy[i] = stencil5(iy[om2 + x], iy[om1 + x], iy[op1 + x], iy[op2 + x]);
-      }
+void hessian(const float* ix, const float* iy, float* ixx, float* ixy, float* iyy, int w, int h, Border b,
+             Rows rows) {
+  const int y0 = rows.y0, y1 = rows.y1;
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t om2 = static_cast<std::size_t>(borderIndex(y - 2, h, b.mirror)) * w;
+    const std::size_t om1 = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
+    const std::size_t op1 = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
+    const std::size_t op2 = static_cast<std::size_t>(borderIndex(y + 2, h, b.mirror)) * w;
+    const std::size_t o = static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = o + x;
+      ixx[i] = stencil5(ix[o + borderIndex(x - 2, w, b.mirror)], ix[o + borderIndex(x - 1, w, b.mirror)],
+                        ix[o + borderIndex(x + 1, w, b.mirror)], ix[o + borderIndex(x + 2, w, b.mirror)]);
+      ixy[i] = stencil5(ix[om2 + x], ix[om1 + x], ix[op1 + x], ix[op2 + x]);
+      iyy[i] = stencil5(iy[om2 + x], iy[om1 + x], iy[op1 + x], iy[op2 + x]);
     }
   }
 }
@@ -231,31 +228,29 @@ inline BilinearTap bilinearTap(int w, int h, float x, float y) {
 void warp(const float* i1, const float* i2, const float* grad1, const float* grad2, const float* flow,
           float* terms, int w, int h, Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
-  {
-    const int y0 = rows.y0, y1 = rows.y1;
-    for (int y = y0; y < y1; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        const float cx = static_cast<float>(x) + flow[i];
-        const float cy = static_cast<float>(y) + flow[n + i];
-        if (!(cx >= 0.0f && cy >= 0.0f && cx <= static_cast<float>(w - 1) && cy <= static_cast<float>(h - 1))) {
-          // Warped out of frame 2: no data term here (all its coefficients
-          // vanish); the smoothness term fills the flow in.
-          for (int k = 0; k < kTerms; ++k) terms[k * n + i] = 0.0f;
-          continue;
-        }
-        const BilinearTap t = bilinearTap(w, h, cx, cy);
-        const float i2x = t.sample(grad2);
-        const float i2y = t.sample(grad2 + n);
-        terms[kIz * n + i] = t.sample(i2) - i1[i];
-        terms[kIx * n + i] = i2x;
-        terms[kIy * n + i] = i2y;
-        terms[kIxx * n + i] = t.sample(grad2 + 2 * n);
-        terms[kIxy * n + i] = t.sample(grad2 + 3 * n);
-        terms[kIyy * n + i] = t.sample(grad2 + 4 * n);
-        terms[kIxz * n + i] = i2x - grad1[i];
-        terms[kIyz * n + i] = i2y - grad1[n + i];
+  const int y0 = rows.y0, y1 = rows.y1;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const float cx = static_cast<float>(x) + flow[i];
+      const float cy = static_cast<float>(y) + flow[n + i];
+      if (!(cx >= 0.0f && cy >= 0.0f && cx <= static_cast<float>(w - 1) && cy <= static_cast<float>(h - 1))) {
+        // Warped out of frame 2: no data term here (all its coefficients
+        // vanish); the smoothness term fills the flow in.
+        for (int k = 0; k < kTerms; ++k) terms[k * n + i] = 0.0f;
+        continue;
       }
+      const BilinearTap t = bilinearTap(w, h, cx, cy);
+      const float i2x = t.sample(grad2);
+      const float i2y = t.sample(grad2 + n);
+      terms[kIz * n + i] = t.sample(i2) - i1[i];
+      terms[kIx * n + i] = i2x;
+      terms[kIy * n + i] = i2y;
+      terms[kIxx * n + i] = t.sample(grad2 + 2 * n);
+      terms[kIxy * n + i] = t.sample(grad2 + 3 * n);
+      terms[kIyy * n + i] = t.sample(grad2 + 4 * n);
+      terms[kIxz * n + i] = i2x - grad1[i];
+      terms[kIyz * n + i] = i2y - grad1[n + i];
     }
   }
 }
@@ -270,37 +265,35 @@ void robust(const float* terms, const float* flow, const float* dflow, float* co
   const float* v = flow + n;
   const float* du = dflow;
   const float* dv = dflow + n;
-  {
-    const int y0 = rows.y0, y1 = rows.y1;
-    for (int y = y0; y < y1; ++y) {
-      const std::size_t rn = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
-      const std::size_t rs = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
-      const std::size_t ro = static_cast<std::size_t>(y) * w;
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = ro + x;
-        const float iz = terms[kIz * n + i], ix = terms[kIx * n + i], iy = terms[kIy * n + i];
-        const float ixx = terms[kIxx * n + i], ixy = terms[kIxy * n + i], iyy = terms[kIyy * n + i];
-        const float ixz = terms[kIxz * n + i], iyz = terms[kIyz * n + i];
-        const float a = du[i], c = dv[i];
-        const float dz = iz + ix * a + iy * c;
-        const float dxz = ixz + ixx * a + ixy * c;
-        const float dyz = iyz + ixy * a + iyy * c;
-        const float psiD = 1.0f / std::sqrt(dz * dz + gamma * (dxz * dxz + dyz * dyz) + eps2);
-        const float g = gamma * psiD;
-        coef[kD1 * n + i] = psiD * ix * ix + g * (ixx * ixx + ixy * ixy);
-        coef[kD2 * n + i] = psiD * iy * iy + g * (ixy * ixy + iyy * iyy);
-        coef[kA12 * n + i] = psiD * ix * iy + g * (ixx * ixy + ixy * iyy);
-        coef[kB1 * n + i] = -(psiD * ix * iz + g * (ixx * ixz + ixy * iyz));
-        coef[kB2 * n + i] = -(psiD * iy * iz + g * (ixy * ixz + iyy * iyz));
+  const int y0 = rows.y0, y1 = rows.y1;
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t rn = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
+    const std::size_t rs = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
+    const std::size_t ro = static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = ro + x;
+      const float iz = terms[kIz * n + i], ix = terms[kIx * n + i], iy = terms[kIy * n + i];
+      const float ixx = terms[kIxx * n + i], ixy = terms[kIxy * n + i], iyy = terms[kIyy * n + i];
+      const float ixz = terms[kIxz * n + i], iyz = terms[kIyz * n + i];
+      const float a = du[i], c = dv[i];
+      const float dz = iz + ix * a + iy * c;
+      const float dxz = ixz + ixx * a + ixy * c;
+      const float dyz = iyz + ixy * a + iyy * c;
+      const float psiD = 1.0f / std::sqrt(dz * dz + gamma * (dxz * dxz + dyz * dyz) + eps2);
+      const float g = gamma * psiD;
+      coef[kD1 * n + i] = psiD * ix * ix + g * (ixx * ixx + ixy * ixy);
+      coef[kD2 * n + i] = psiD * iy * iy + g * (ixy * ixy + iyy * iyy);
+      coef[kA12 * n + i] = psiD * ix * iy + g * (ixx * ixy + ixy * iyy);
+      coef[kB1 * n + i] = -(psiD * ix * iz + g * (ixx * ixz + ixy * iyz));
+      coef[kB2 * n + i] = -(psiD * iy * iz + g * (ixy * ixz + iyy * iyz));
 
-        const std::size_t e = ro + borderIndex(x + 1, w, b.mirror), wi = ro + borderIndex(x - 1, w, b.mirror);
-        const std::size_t s = rs + x, no = rn + x;
-        const float ux = 0.5f * ((u[e] + du[e]) - (u[wi] + du[wi]));
-        const float uy = 0.5f * ((u[s] + du[s]) - (u[no] + du[no]));
-        const float vx = 0.5f * ((v[e] + dv[e]) - (v[wi] + dv[wi]));
-        const float vy = 0.5f * ((v[s] + dv[s]) - (v[no] + dv[no]));
-        coef[kPsiS * n + i] = 1.0f / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
-      }
+      const std::size_t e = ro + borderIndex(x + 1, w, b.mirror), wi = ro + borderIndex(x - 1, w, b.mirror);
+      const std::size_t s = rs + x, no = rn + x;
+      const float ux = 0.5f * ((u[e] + du[e]) - (u[wi] + du[wi]));
+      const float uy = 0.5f * ((u[s] + du[s]) - (u[no] + du[no]));
+      const float vx = 0.5f * ((v[e] + dv[e]) - (v[wi] + dv[wi]));
+      const float vy = 0.5f * ((v[s] + dv[s]) - (v[no] + dv[no]));
+      coef[kPsiS * n + i] = 1.0f / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
     }
   }
 }
@@ -313,28 +306,26 @@ void smoothness(const float* flow, float* coef, int w, int h, float alpha, Rows 
   const float* u = flow;
   const float* v = flow + n;
   const float* psi = coef + kPsiS * n;
-  {
-    const int y0 = rows.y0, y1 = rows.y1;
-    for (int y = y0; y < y1; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
-        const float we = x + 1 < w ? alpha * (0.5f * (psi[i] + psi[i + 1])) : 0.0f;
-        const float ww = x > 0 ? alpha * (0.5f * (psi[i - 1] + psi[i])) : 0.0f;
-        const float ws = y + 1 < h ? alpha * (0.5f * (psi[i] + psi[i + w])) : 0.0f;
-        const float wn = y > 0 ? alpha * (0.5f * (psi[i - w] + psi[i])) : 0.0f;
-        const std::size_t e = x + 1 < w ? i + 1 : i, wi = x > 0 ? i - 1 : i;
-        const std::size_t s = y + 1 < h ? i + w : i, no = y > 0 ? i - w : i;
-        const float divU = we * (u[e] - u[i]) + ww * (u[wi] - u[i]) + ws * (u[s] - u[i]) + wn * (u[no] - u[i]);
-        const float divV = we * (v[e] - v[i]) + ww * (v[wi] - v[i]) + ws * (v[s] - v[i]) + wn * (v[no] - v[i]);
-        const float sum = we + ww + ws + wn;
-        coef[kWE * n + i] = we;
-        coef[kWS * n + i] = ws;
-        coef[kB1 * n + i] += divU;
-        coef[kB2 * n + i] += divV;
-        // The SOR sweeps multiply by the inverse diagonal (no divisions in the hot loop).
-        coef[kD1 * n + i] = 1.0f / (coef[kD1 * n + i] + sum);
-        coef[kD2 * n + i] = 1.0f / (coef[kD2 * n + i] + sum);
-      }
+  const int y0 = rows.y0, y1 = rows.y1;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const float we = x + 1 < w ? alpha * (0.5f * (psi[i] + psi[i + 1])) : 0.0f;
+      const float ww = x > 0 ? alpha * (0.5f * (psi[i - 1] + psi[i])) : 0.0f;
+      const float ws = y + 1 < h ? alpha * (0.5f * (psi[i] + psi[i + w])) : 0.0f;
+      const float wn = y > 0 ? alpha * (0.5f * (psi[i - w] + psi[i])) : 0.0f;
+      const std::size_t e = x + 1 < w ? i + 1 : i, wi = x > 0 ? i - 1 : i;
+      const std::size_t s = y + 1 < h ? i + w : i, no = y > 0 ? i - w : i;
+      const float divU = we * (u[e] - u[i]) + ww * (u[wi] - u[i]) + ws * (u[s] - u[i]) + wn * (u[no] - u[i]);
+      const float divV = we * (v[e] - v[i]) + ww * (v[wi] - v[i]) + ws * (v[s] - v[i]) + wn * (v[no] - v[i]);
+      const float sum = we + ww + ws + wn;
+      coef[kWE * n + i] = we;
+      coef[kWS * n + i] = ws;
+      coef[kB1 * n + i] += divU;
+      coef[kB2 * n + i] += divV;
+      // The SOR sweeps multiply by the inverse diagonal (no divisions in the hot loop).
+      coef[kD1 * n + i] = 1.0f / (coef[kD1 * n + i] + sum);
+      coef[kD2 * n + i] = 1.0f / (coef[kD2 * n + i] + sum);
     }
   }
 }
@@ -355,8 +346,8 @@ void sor(const float* coef, float* dflow, int w, int h, float omega, int parity,
   const float* b2 = coef + kB2 * n;
   // One pixel; e, wi, s, no are the neighbour indices (the pixel itself
   // across the border, where the weight is 0).
-  const auto relax = [&](std::size_t i, std::size_t e, std::size_t wi, std::size_t s, std::size_t no, float wW,
-                         float wN) {
+  const auto relax = [&](std::size_t i, std::size_t e, std::size_t wi, std::size_t s, std::size_t no,
+                         float wW, float wN) {
     const float wE = we[i], wS = ws[i];
     const float su = wE * du[e] + wW * du[wi] + wS * du[s] + wN * du[no];
     const float sv = wE * dv[e] + wW * dv[wi] + wS * dv[s] + wN * dv[no];
@@ -369,27 +360,25 @@ void sor(const float* coef, float* dflow, int w, int h, float omega, int parity,
     relax(i, x + 1 < w ? i + 1 : i, x > 0 ? i - 1 : i, y + 1 < h ? i + w : i, y > 0 ? i - w : i,
           x > 0 ? we[i - 1] : 0.0f, y > 0 ? ws[i - w] : 0.0f);
   };
-  {
-    const int y0 = rows.y0, y1 = rows.y1;
-    for (int y = y0; y < y1; ++y) {
-      const int first = (y + parity) & 1;
-      if (y == 0 || y == h - 1) {
-        for (int x = first; x < w; x += 2) generic(x, y);
-        continue;
-      }
-      int x = first;
-      if (x == 0) {
-        generic(0, y);
-        x = 2;
-      }
-      // Interior: no border tests (the hot loop).
-      const std::size_t row = static_cast<std::size_t>(y) * w;
-      for (; x < w - 1; x += 2) {
-        const std::size_t i = row + x;
-        relax(i, i + 1, i - 1, i + w, i - w, we[i - 1], ws[i - w]);
-      }
-      if (x == w - 1) generic(x, y);
+  const int y0 = rows.y0, y1 = rows.y1;
+  for (int y = y0; y < y1; ++y) {
+    const int first = (y + parity) & 1;
+    if (y == 0 || y == h - 1) {
+      for (int x = first; x < w; x += 2) generic(x, y);
+      continue;
     }
+    int x = first;
+    if (x == 0) {
+      generic(0, y);
+      x = 2;
+    }
+    // Interior: no border tests (the hot loop).
+    const std::size_t row = static_cast<std::size_t>(y) * w;
+    for (; x < w - 1; x += 2) {
+      const std::size_t i = row + x;
+      relax(i, i + 1, i - 1, i + w, i - w, we[i - 1], ws[i - w]);
+    }
+    if (x == w - 1) generic(x, y);
   }
 }
 
@@ -422,9 +411,11 @@ void upsample(const float* coarse, int wc, int hc, float* fine, int wf, int hf) 
   forRows(wf, hf, [&](Rows rows) {
     const int y0 = rows.y0, y1 = rows.y1;
     for (int y = y0; y < y1; ++y) {
-      const float cy = std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hc - 1));
+      const float cy =
+          std::clamp((static_cast<float>(y) + 0.5f) * sy - 0.5f, 0.0f, static_cast<float>(hc - 1));
       for (int x = 0; x < wf; ++x) {
-        const float cx = std::clamp((static_cast<float>(x) + 0.5f) * sx - 0.5f, 0.0f, static_cast<float>(wc - 1));
+        const float cx =
+            std::clamp((static_cast<float>(x) + 0.5f) * sx - 0.5f, 0.0f, static_cast<float>(wc - 1));
         const std::size_t i = static_cast<std::size_t>(y) * wf + x;
         fine[i] = bilinear(coarse, wc, hc, cx, cy) * gx;
         fine[nf + i] = bilinear(coarse + nc, wc, hc, cx, cy) * gy;

@@ -15,11 +15,13 @@ namespace {
 
 constexpr const char* kProgram = "optical_flow";
 
-std::uint32_t u32(int v) { return static_cast<std::uint32_t>(v); }
+std::uint32_t u32(int v) {
+  return static_cast<std::uint32_t>(v);
+}
 
 // Records one dispatch over a w x h grid and the barrier after it.
-void run(CommandList& cmd, const char* entry, std::vector<Buffer> buffers, std::vector<ScalarArg> scalars, int w,
-         int h) {
+void run(CommandList& cmd, const char* entry, std::vector<Buffer> buffers, std::vector<ScalarArg> scalars,
+         int w, int h) {
   Dispatch d{kProgram, entry, std::move(buffers), std::move(scalars), {u32(w), u32(h)}, {16, 16}};
   cmd.dispatch(d);
   cmd.barrier();
@@ -49,7 +51,8 @@ void encodeOpticalFlow(StageContext& ctx, const FlowParams& params) {
 
   const std::vector<float> pre = flowGaussianTaps(params.presmooth);
   const std::vector<float> aa = flowGaussianTaps(flowAntiAliasSigma(params.eta));
-  Buffer preTaps = ctx.scratch("taps_presmooth", pre.size() * f), aaTaps = ctx.scratch("taps_antialias", aa.size() * f);
+  Buffer preTaps = ctx.scratch("taps_presmooth", pre.size() * f),
+         aaTaps = ctx.scratch("taps_antialias", aa.size() * f);
   cmd.upload(preTaps, pre.data(), pre.size() * f);
   cmd.upload(aaTaps, aa.data(), aa.size() * f);
   const ScalarArg preR = ScalarArg::i32(static_cast<int>(pre.size() / 2));

@@ -29,7 +29,8 @@ class OpticalFlowStage final : public Stage {
     Buffer f1 = ctx.input("previous").buffer, f2 = ctx.input("image").buffer;
     Buffer out = ctx.output("flow").buffer;
     ctx.commands().hostTask([=, p = params_] {
-      cpu::opticalFlow(cpu::hostData(f1), cpu::hostData(f2), w, h, p, cpu::hostData(scratch), cpu::hostData(out));
+      cpu::opticalFlow(cpu::hostData(f1), cpu::hostData(f2), w, h, p, cpu::hostData(scratch),
+                       cpu::hostData(out));
     });
   }
 
@@ -37,7 +38,9 @@ class OpticalFlowStage final : public Stage {
   FlowParams params_;
 };
 
-std::string sizeText(const Image& im) { return std::to_string(im.width()) + "x" + std::to_string(im.height()); }
+std::string sizeText(const Image& im) {
+  return std::to_string(im.width()) + "x" + std::to_string(im.height());
+}
 
 }  // namespace
 

@@ -23,7 +23,7 @@ constexpr const char* kUsage =
     "      --direction FILE.tif   V' (or the blurred field with --blur), 2-channel float\n"
     "      --blur SIGMA   --blur-mode sign|tensor (sign)   --scale-out FILE.tif\n"
     "  bench STAGE --backend B --size WxH [--sigmas ...] [--frames N] [--wall] --json\n"
-    "      STAGE: frangi | blur | segment (frangi + blur)\n"
+    "      STAGE: frangi | blur | segment (frangi + blur) | flow | remap | project | deproject | reproject\n"
     "  demo [--input IMAGE] [--out DIR]   segmentation on every backend, with a report\n"
     "  eval-blur [--json]                 direction error of the blur modes on synthetic threads\n"
     "  calibrate-stereo --left GLOB --right GLOB --board WxH --square MM --out rig.yml  two-camera rig\n"

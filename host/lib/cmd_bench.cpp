@@ -11,7 +11,7 @@ int cmdBench(int argc, char** argv) {
   Args args(argc, argv, 2, merge({kBackendOptions, kFrangiOptions, {"size", "frames", "warmup"}}),
             merge({kFrangiFlags, {"json", "wall"}}));
   require(args.positional().size() == 1, ErrorCode::InvalidArgument, "bench",
-          "expected one STAGE (frangi, blur or segment)");
+          "expected one STAGE (frangi, blur, segment, flow, remap, project, deproject or reproject)");
   StageBenchConfig cfg;
   cfg.stage = args.positional()[0];
   std::tie(cfg.width, cfg.height) = parseSize(args.value("size", "640x480"));

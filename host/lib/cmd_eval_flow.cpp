@@ -21,8 +21,8 @@ int cmdEvalFlow(int argc, char** argv) {
   if (args.flag("json")) {
     std::printf("%s\n", flowEvalJson(r).dump(2).c_str());
   } else {
-    std::printf("Brox optical flow on %s (%s), dataset %s\n\n%s", r.backend.c_str(), r.device.c_str(), dir->c_str(),
-                flowEvalTable(r).c_str());
+    std::printf("Brox optical flow on %s (%s), dataset %s\n\n%s", r.backend.c_str(), r.device.c_str(),
+                dir->c_str(), flowEvalTable(r).c_str());
   }
   return 0;
 }

@@ -11,7 +11,7 @@
 
 namespace strand::host {
 
-const std::set<std::string> kFlowOptions{"alpha", "gamma",  "scale", "levels",   "min-size", "outer",
+const std::set<std::string> kFlowOptions{"alpha", "gamma",  "scale", "levels",    "min-size", "outer",
                                          "inner", "solver", "omega", "presmooth", "border"};
 
 FlowParams flowFromArgs(const Args& args) {
@@ -54,8 +54,9 @@ int cmdFlow(int argc, char** argv) {
   grey.channel = args.integer("channel", -1);
   const Image a = readGrey(in1, grey), b = readGrey(in2, grey);
   require(a.width() == b.width() && a.height() == b.height(), ErrorCode::InvalidImage, "flow",
-          "the frames differ in size: " + in1 + " is " + std::to_string(a.width()) + "x" + std::to_string(a.height()) +
-              ", " + in2 + " is " + std::to_string(b.width()) + "x" + std::to_string(b.height()));
+          "the frames differ in size: " + in1 + " is " + std::to_string(a.width()) + "x" +
+              std::to_string(a.height()) + ", " + in2 + " is " + std::to_string(b.width()) + "x" +
+              std::to_string(b.height()));
   params.validate(a.width(), a.height());
   auto backend = backendFromArgs(args);
   const auto t0 = std::chrono::steady_clock::now();

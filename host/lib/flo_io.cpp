@@ -51,7 +51,8 @@ Image readFlo(const std::string& path) {
   require(std::filesystem::is_regular_file(path), ErrorCode::Io, path, "not a regular file");
   std::ifstream in(path, std::ios::binary);
   require(static_cast<bool>(in), ErrorCode::Io, path, "cannot open .flo file");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
   require(!in.bad(), ErrorCode::Io, path, "read error");
   require(bytes.size() >= 12, ErrorCode::Io, path,
           "not a .flo file: " + std::to_string(bytes.size()) + " bytes is shorter than the 12-byte header");
@@ -67,8 +68,8 @@ Image readFlo(const std::string& path) {
           "truncated .flo file: a " + std::to_string(w) + "x" + std::to_string(h) + " field needs " +
               std::to_string(expected) + " bytes, the file has " + std::to_string(have));
   require(have == expected, ErrorCode::Io, path,
-          "corrupt .flo file: " + std::to_string(have - expected) + " bytes after the " + std::to_string(w) + "x" +
-              std::to_string(h) + " field");
+          "corrupt .flo file: " + std::to_string(have - expected) + " bytes after the " + std::to_string(w) +
+              "x" + std::to_string(h) + " field");
   Image flow(static_cast<int>(w), static_cast<int>(h), 2);
   const unsigned char* p = bytes.data() + 12;
   float* dst = flow.data();
@@ -87,7 +88,8 @@ void writeFlo(const std::string& path, const Image& flow) {
   const float* src = flow.data();
   for (std::size_t i = 0; i < 2 * flow.pixelCount(); ++i) putFloat(bytes, src[i]);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  require(static_cast<bool>(out), ErrorCode::Io, path, "cannot create .flo file (check the directory exists)");
+  require(static_cast<bool>(out), ErrorCode::Io, path,
+          "cannot create .flo file (check the directory exists)");
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   out.close();
   require(static_cast<bool>(out), ErrorCode::Io, path, "write error");

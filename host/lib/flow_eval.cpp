@@ -14,6 +14,10 @@
 namespace strand::host {
 namespace fs = std::filesystem;
 
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
 FlowErrors flowErrors(const Image& flow, const Image& truth, const std::vector<std::uint8_t>& include) {
   require(flow.channels() == 2 && truth.channels() == 2, ErrorCode::InvalidImage, "flow errors",
           "flow and truth must have 2 channels");
@@ -32,8 +36,9 @@ FlowErrors flowErrors(const Image& flow, const Image& truth, const std::vector<s
     if (!isKnownFlow(static_cast<float>(gu), static_cast<float>(gv))) continue;
     const double u = flow.data()[2 * i], v = flow.data()[2 * i + 1];
     epe += std::hypot(u - gu, v - gv);
-    const double c = (1.0 + u * gu + v * gv) / (std::sqrt(1.0 + u * u + v * v) * std::sqrt(1.0 + gu * gu + gv * gv));
-    aae += std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / M_PI;
+    const double c =
+        (1.0 + u * gu + v * gv) / (std::sqrt(1.0 + u * u + v * v) * std::sqrt(1.0 + gu * gu + gv * gv));
+    aae += std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / kPi;
     ++e.pixels;
   }
   if (e.pixels > 0) {
@@ -51,8 +56,8 @@ std::vector<std::uint8_t> readMask(const fs::path& path, int w, int h) {
   const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
   require(!m.empty(), ErrorCode::Io, path.string(), "cannot read mask image");
   require(m.cols == w && m.rows == h, ErrorCode::Io, path.string(),
-          "mask is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", expected " + std::to_string(w) +
-              "x" + std::to_string(h));
+          "mask is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", expected " +
+              std::to_string(w) + "x" + std::to_string(h));
   std::vector<std::uint8_t> out(static_cast<std::size_t>(w) * h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) out[static_cast<std::size_t>(y) * w + x] = m.at<std::uint8_t>(y, x) != 0;
@@ -153,15 +158,16 @@ FlowEvalReport evaluateFlowDataset(Backend& backend, const std::string& dir, con
 }
 
 std::string flowEvalTable(const FlowEvalReport& r) {
-  std::string out = "| pair | size | region | EPE (px) | AAE (deg) | pixels | time (s) |\n"
-                    "|---|---|---|---:|---:|---:|---:|\n";
+  std::string out =
+      "| pair | size | region | EPE (px) | AAE (deg) | pixels | time (s) |\n"
+      "|---|---|---|---:|---:|---:|---:|\n";
   char buf[256];
   double sumEpe = 0, sumAae = 0;
   int count = 0;
   for (const auto& p : r.pairs) {
     for (const auto& [region, e] : p.regions) {
-      std::snprintf(buf, sizeof buf, "| %s | %dx%d | %s | %.3f | %.2f | %ld | %.2f |\n", p.name.c_str(), p.width,
-                    p.height, region.c_str(), e.epe, e.aae, e.pixels, p.seconds);
+      std::snprintf(buf, sizeof buf, "| %s | %dx%d | %s | %.3f | %.2f | %ld | %.2f |\n", p.name.c_str(),
+                    p.width, p.height, region.c_str(), e.epe, e.aae, e.pixels, p.seconds);
       out += buf;
     }
     sumEpe += p.regions.front().second.epe;
@@ -199,7 +205,11 @@ Json flowEvalJson(const FlowEvalReport& r) {
       regions.set(region, m);
     }
     Json j = Json::object();
-    j.set("pair", p.name).set("width", p.width).set("height", p.height).set("seconds", p.seconds).set("errors", regions);
+    j.set("pair", p.name)
+        .set("width", p.width)
+        .set("height", p.height)
+        .set("seconds", p.seconds)
+        .set("errors", regions);
     pairs.push(j);
     sumEpe += p.regions.front().second.epe;
     sumAae += p.regions.front().second.aae;
@@ -210,8 +220,12 @@ Json flowEvalJson(const FlowEvalReport& r) {
   Json skipped = Json::array();
   for (const auto& s : r.skipped) skipped.push(Json::string(s));
   Json out = Json::object();
-  out.set("backend", r.backend).set("device", r.device).set("params", params).set("pairs", pairs)
-      .set("overall", overall).set("skipped", skipped);
+  out.set("backend", r.backend)
+      .set("device", r.device)
+      .set("params", params)
+      .set("pairs", pairs)
+      .set("overall", overall)
+      .set("skipped", skipped);
   return out;
 }
 

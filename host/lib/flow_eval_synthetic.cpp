@@ -37,7 +37,9 @@ cv::Mat textureCanvas(int w, int h, std::uint32_t seed) {
 
 // Frame pixel (x, y) of a frame with `margin` -> canvas coordinates: the
 // centre of its kSuper x kSuper block.
-float toCanvas(double x, int margin) { return static_cast<float>((x + margin) * kSuper + 0.5 * (kSuper - 1)); }
+float toCanvas(double x, int margin) {
+  return static_cast<float>((x + margin) * kSuper + 0.5 * (kSuper - 1));
+}
 
 // Samples the canvas at the canvas coordinates of every super-sampled point
 // of the frame, then averages each kSuper x kSuper block.
@@ -50,13 +52,18 @@ Image render(const cv::Mat& canvas, const cv::Mat& mapX, const cv::Mat& mapY) {
 }
 
 // The frame position of super-sample (X, Y).
-double subPixel(int X) { return (X - 0.5 * (kSuper - 1)) / kSuper; }
+double subPixel(int X) {
+  return (X - 0.5 * (kSuper - 1)) / kSuper;
+}
 
-bool inside(double x, double y, int w, int h) { return x >= 2 && y >= 2 && x <= w - 3 && y <= h - 3; }
+bool inside(double x, double y, int w, int h) {
+  return x >= 2 && y >= 2 && x <= w - 3 && y <= h - 3;
+}
 
 }  // namespace
 
-SyntheticFlowPair makeWarpedPair(int width, int height, const FlowMotion& motion, std::uint32_t seed, int margin) {
+SyntheticFlowPair makeWarpedPair(int width, int height, const FlowMotion& motion, std::uint32_t seed,
+                                 int margin) {
   require(width > 0 && height > 0 && margin >= 0, ErrorCode::InvalidArgument, "synthetic flow", "bad size");
   const cv::Mat canvas = textureCanvas(width + 2 * margin, height + 2 * margin, seed);
   const int W = width * kSuper, H = height * kSuper;
@@ -100,7 +107,8 @@ SyntheticFlowPair makeWarpedPair(int width, int height, const FlowMotion& motion
 
 SyntheticFlowPair makeObjectPair(int width, int height, double cx, double cy, double rx, double ry, double dx,
                                  double dy, std::uint32_t seed) {
-  require(width > 0 && height > 0 && rx > 0 && ry > 0, ErrorCode::InvalidArgument, "synthetic flow", "bad size");
+  require(width > 0 && height > 0 && rx > 0 && ry > 0, ErrorCode::InvalidArgument, "synthetic flow",
+          "bad size");
   const int margin = static_cast<int>(std::ceil(std::max(std::fabs(dx), std::fabs(dy)))) + 8;
   const cv::Mat bg = textureCanvas(width + 2 * margin, height + 2 * margin, seed);
   const cv::Mat obj = textureCanvas(width + 2 * margin, height + 2 * margin, seed + 101);
@@ -148,7 +156,8 @@ SyntheticFlowPair makeObjectPair(int width, int height, double cx, double cy, do
       const bool nearEdge = std::fabs(l1 - 1.0) < 2 * px || std::fabs(l2 - 1.0) < 2 * px;
       const bool occluded = !moving && l2 < 1.0;
       const double tx = x + p.truth.at(x, y, 0), ty = y + p.truth.at(x, y, 1);
-      p.valid[static_cast<std::size_t>(y) * width + x] = !nearEdge && !occluded && inside(tx, ty, width, height);
+      p.valid[static_cast<std::size_t>(y) * width + x] =
+          !nearEdge && !occluded && inside(tx, ty, width, height);
     }
   }
   return p;

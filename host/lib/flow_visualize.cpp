@@ -11,6 +11,8 @@
 namespace strand::host {
 namespace {
 
+constexpr float kPi = 3.14159265f;
+
 // The benchmark's wheel: red-yellow-green-cyan-blue-magenta segments with
 // 15, 6, 4, 11, 13 and 6 steps (chosen for perceptual uniformity).
 std::vector<std::array<float, 3>> makeWheel() {
@@ -49,7 +51,7 @@ cv::Mat flowColourWheel(const Image& flow, float maxMagnitude) {
       if (!isKnownFlow(u, v)) continue;
       const float fx = u / maxRad, fy = v / maxRad;
       const float rad = std::sqrt(fx * fx + fy * fy);
-      const float a = std::atan2(-fy, -fx) / static_cast<float>(M_PI);
+      const float a = std::atan2(-fy, -fx) / kPi;
       const float fk = (a + 1.0f) / 2.0f * static_cast<float>(ncols - 1);
       const int k0 = static_cast<int>(fk);
       const int k1 = (k0 + 1) % ncols;

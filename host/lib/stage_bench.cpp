@@ -39,7 +39,8 @@ StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
   if (isStereoBenchStage(cfg.stage)) return benchStereoStage(backend, cfg);  // remap, project, deproject, reproject
   if (cfg.stage == "flow") return benchFlowStage(backend, cfg);  // Brox optical flow, default FlowParams
   require(cfg.stage == "frangi" || cfg.stage == "blur" || cfg.stage == "segment", ErrorCode::InvalidArgument,
-          "bench", "unknown stage '" + cfg.stage + "' (expected frangi, blur or segment)");
+          "bench", "unknown stage '" + cfg.stage +
+              "' (expected frangi, blur, segment, flow, remap, project, deproject or reproject)");
   require(cfg.frames >= 1, ErrorCode::InvalidArgument, "bench", "--frames must be at least 1");
   const Image frame = toGrey(makeSutureScene(cfg.width, cfg.height, 11));
   PipelineOptions opt;

@@ -31,27 +31,33 @@ enum class FlowBorder {
   Mirror,  // reflected about the edge pixel centre: -1 -> 1, w -> w-2
 };
 
-// Defaults were chosen on the synthetic warps of tests/optical_flow_*_test.cpp
-// and on Yosemite / Sintel (docs/optical-flow.md has the measurements). The
-// frames are grey values in [0,1]; alpha is in those units (Brox's alpha for
-// [0,255] images divided by 255).
+// The frames are grey values in [0,1]; alpha is in those units (Brox's
+// alpha for [0,255] images divided by 255). The defaults were chosen on
+// Yosemite and the three Sintel pairs (docs/optical-flow.md has every
+// measurement and the commands); the synthetic warps of
+// tests/optical_flow_accuracy_test.cpp check them.
 struct FlowParams {
   // Smoothness weight. Larger: smoother flow, less noise, rounder motion
-  // boundaries.
+  // boundaries. 0.08 is the largest that keeps Sintel clean_medium (46 px
+  // motion) under 1.5 px EPE; Yosemite prefers 0.15 (AAE 1.84 vs 2.24
+  // degrees without sky) but then clean_medium fails (3.8 px).
   float alpha = 0.08f;
   // Weight of gradient constancy against grey-value constancy inside the one
-  // robust data term; the gradient term keeps the flow right under the
-  // brightness changes of real video.
+  // robust data term. 20 is best on Sintel (shading changes, the sky and
+  // motion blur favour the gradient term); 5-10 is slightly better on
+  // Yosemite without sky.
   float gamma = 20.0f;
-  // The robust function's epsilon (Brox: 0.001); it only keeps Psi'
-  // bounded.
+  // The robust function's epsilon (Brox's 0.001); it keeps Psi' bounded
+  // where a residual vanishes.
   float epsilon = 0.001f;
-  // Pyramid scale factor per level, 0 < eta < 1. 0.75 halves the pyramid's
-  // work against 0.9 for the same final accuracy once each level has a few
-  // warps.
+  // Pyramid scale factor per level, 0 < eta < 1. 0.9 is a little more
+  // accurate (Sintel clean_easy 0.225 vs 0.229 px) for twice the time.
   float eta = 0.75f;
   // Gaussian pre-smoothing of both frames at full resolution, in pixels
-  // (0 turns it off). Removes aliasing and noise before the derivatives.
+  // (0 turns it off). Removes aliasing and noise before the derivatives:
+  // 0.5 is 0.007 px better on Sintel clean_easy but 0.5 degrees worse on
+  // Yosemite without sky; 1.2 is 0.12 degrees better there but 0.016 px
+  // worse on clean_easy.
   float presmooth = 0.8f;
   // The coarsest level keeps min(width, height) >= minLevelSize. The
   // linearisation reaches about 1-2 px per level, so the coarsest level must
@@ -61,14 +67,19 @@ struct FlowParams {
   int minLevelSize = 8;
   // Number of pyramid levels; 0 picks the most that minLevelSize allows.
   int levels = 0;
-  // Fixed-point (warping) iterations per level.
+  // Fixed-point (warping) iterations per level: 3 costs 0.008 px on Sintel
+  // clean_easy, 10 gains 0.009 px for twice the time.
   int outerIterations = 5;
   // Lagged-nonlinearity iterations per warp: the robust weights are
-  // recomputed from the current increment this many times.
+  // recomputed from the current increment this many times (1 costs
+  // 0.009 px on Sintel clean_easy).
   int innerIterations = 2;
   // Red-black SOR sweeps per inner iteration (one sweep = red then black).
+  // The increment starts at 0 every warp and needs few: 15 or 30 change
+  // no Sintel or Yosemite error by more than 0.01.
   int sorIterations = 10;
-  // SOR relaxation, 0 < omega < 2.
+  // SOR relaxation, 0 < omega < 2: with 10 sweeps 1.9 converges furthest
+  // (1.8: +0.004 px, 1.6: +0.018 px on Sintel clean_easy).
   float omega = 1.9f;
   FlowBorder border = FlowBorder::Clamp;
 

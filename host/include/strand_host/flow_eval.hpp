@@ -28,9 +28,9 @@ FlowErrors flowErrors(const Image& flow, const Image& truth, const std::vector<s
 
 // One evaluated pair.
 struct FlowEvalPair {
-  std::string name;     // "yosemite", "sintel/clean_easy", ...
+  std::string name;  // "yosemite", "sintel/clean_easy", ...
   int width = 0, height = 0;
-  double seconds = 0;   // estimateFlow wall time
+  double seconds = 0;                                       // estimateFlow wall time
   std::vector<std::pair<std::string, FlowErrors>> regions;  // "all", "no sky", "noc", ...
 };
 
