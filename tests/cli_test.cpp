@@ -23,10 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
 
 class Cli : public ::testing::Test {
  protected:
@@ -42,19 +39,7 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  CliRun run(const std::string& args) const {
-    const std::string out = path("stdout.txt"), err = path("stderr.txt");
-    CliRun r;
-    const int status = std::system((binary_ + " " + args + " >" + out + " 2>" + err).c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream o(out), e(err);
-    std::stringstream so, se;
-    so << o.rdbuf();
-    se << e.rdbuf();
-    r.out = so.str();
-    r.err = se.str();
-    return r;
-  }
+  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
   void expectBadInput(const std::string& args, const std::string& mention) const {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;

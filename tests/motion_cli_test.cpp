@@ -17,6 +17,7 @@
 #include "strand_host/motion/affine_motion.hpp"
 #include "strand_host/motion/label_mask.hpp"
 #include "strand_host/motion/synthetic_motion.hpp"
+#include "support/test_support.hpp"
 
 using namespace strand;
 using namespace strand::motion;
@@ -24,10 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
 
 // Smooth random texture in [0.1, 0.9]: coarse noise (blobs of a few pixels
 // that the flow can track) plus finer speckle, like ultrasound.
@@ -94,19 +92,7 @@ class MotionCli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  CliRun run(const std::string& args) const {
-    const std::string out = path("stdout.txt"), err = path("stderr.txt");
-    CliRun r;
-    const int status = std::system((binary_ + " " + args + " >" + out + " 2>" + err).c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream o(out), e(err);
-    std::stringstream so, se;
-    so << o.rdbuf();
-    se << e.rdbuf();
-    r.out = so.str();
-    r.err = se.str();
-    return r;
-  }
+  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
   void expectBadInput(const std::string& args, const std::string& mention) const {
     const CliRun r = run("motion-segment " + args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;

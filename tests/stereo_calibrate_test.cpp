@@ -22,6 +22,7 @@
 #include "strand_host/geometry/rig_io.hpp"
 #include "strand_host/geometry/stereo_calibration.hpp"
 #include "strand_host/geometry/synthetic_target.hpp"
+#include "support/test_support.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -141,10 +142,7 @@ void expectNearTruth(const StereoRig& got, const std::array<double, 4>& sdL, con
   EXPECT_LT(std::acos(std::min(1.0, got.rightFromLeft.t.normalized().dot(truth.rightFromLeft.t.normalized()))) / kDeg, 0.5);
 }
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
+using test::CliRun;
 
 class StereoCalibrateCli : public ::testing::Test {
  protected:
@@ -165,19 +163,7 @@ class StereoCalibrateCli : public ::testing::Test {
     cv::imwrite(path(std::string("l/") + name), l);
     cv::imwrite(path(std::string("r/") + name), r);
   }
-  CliRun run(const std::string& args) const {
-    const std::string out = path("stdout.txt"), err = path("stderr.txt");
-    CliRun r;
-    const int status = std::system((binary_ + " " + args + " >" + out + " 2>" + err).c_str());
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream o(out), e(err);
-    std::stringstream so, se;
-    so << o.rdbuf();
-    se << e.rdbuf();
-    r.out = so.str();
-    r.err = se.str();
-    return r;
-  }
+  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
   void expectBadInput(const std::string& args, const std::string& mention) const {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out << r.err;

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
 
 #include "strand/device.hpp"
 #include "strand/error.hpp"
@@ -27,6 +31,20 @@ std::unique_ptr<Backend> makeBackend(BackendKind kind, std::string* why) {
   DeviceRequest req;
   req.backend = toString(kind);
   return createBackend(req);
+}
+
+CliRun runCommand(const std::string& command, const std::filesystem::path& dir) {
+  const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
+  CliRun r;
+  const int status = std::system((command + " >" + out + " 2>" + err).c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream o(out), e(err);
+  std::stringstream so, se;
+  so << o.rdbuf();
+  se << e.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
 }
 
 float maxAbs(const Image& a) {

@@ -2,6 +2,7 @@
 // comparisons between images.
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,13 @@ namespace strand::test {
 std::vector<BackendKind> availableBackends();
 // Creates the first device of kind, or returns nullptr and sets *why.
 std::unique_ptr<Backend> makeBackend(BackendKind kind, std::string* why);
+
+// A shell command's exit code and output, captured through files in dir.
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+CliRun runCommand(const std::string& command, const std::filesystem::path& dir);
 
 float maxAbs(const Image& a);
 float maxAbsDiff(const Image& a, const Image& b);
