@@ -19,9 +19,27 @@ namespace {
 
 // Plane indices of the multi-plane work arrays (the GPU buffers use the same).
 enum Term { kIz, kIx, kIy, kIxx, kIxy, kIyy, kIxz, kIyz, kTerms };
-// kD1, kD2: the data part a11, a22 after robust(); 1 / (a + sum of the
-// smoothness weights) after smoothness().
-enum Coef { kD1, kD2, kA12, kB1, kB2, kPsiS, kWE, kWS, kCoefs };
+// The data part of the 2x2 system (robust()) and Psi' of the smoothness term.
+enum Coef { kA11, kA22, kA12, kB1, kB2, kPsiS, kCoefs };
+
+// The SOR system in checkerboard order. Per colour (0: x + y even) each
+// field has its own array in which the colour's pixels of a row sit side by
+// side, so a red-black half-sweep reads and writes contiguous memory and
+// vectorises; the GPU keeps the planar layout (same values, same
+// arithmetic). Pixel (x, y) is at (y + 1) * stride + 1 + x / 2; a margin of
+// one element and one row holds zeros: the neighbours across the border,
+// whose weights are 0.
+enum Field { kWE, kWW, kWS, kWN, kCA12, kCB1, kCB2, kInvD1, kInvD2, kDU, kDV, kFields };
+struct Checker {
+  float* base = nullptr;
+  std::size_t stride = 0, plane = 0;
+  float* field(int colour, int f) const {
+    return base + (static_cast<std::size_t>(colour) * kFields + static_cast<std::size_t>(f)) * plane;
+  }
+  std::size_t index(int x, int y) const {
+    return static_cast<std::size_t>(y + 1) * stride + 1 + static_cast<std::size_t>(x / 2);
+  }
+};
 
 // A band of rows [y0, y1) of the current level.
 struct Rows {
@@ -270,7 +288,8 @@ void robust(const float* terms, const float* flow, const float* dflow, float* co
     const std::size_t rn = static_cast<std::size_t>(borderIndex(y - 1, h, b.mirror)) * w;
     const std::size_t rs = static_cast<std::size_t>(borderIndex(y + 1, h, b.mirror)) * w;
     const std::size_t ro = static_cast<std::size_t>(y) * w;
-    for (int x = 0; x < w; ++x) {
+    // e, wi: the east and west neighbours (border mode at the two ends).
+    const auto pixel = [&](int x, std::size_t e, std::size_t wi) {
       const std::size_t i = ro + x;
       const float iz = terms[kIz * n + i], ix = terms[kIx * n + i], iy = terms[kIy * n + i];
       const float ixx = terms[kIxx * n + i], ixy = terms[kIxy * n + i], iyy = terms[kIyy * n + i];
@@ -281,104 +300,137 @@ void robust(const float* terms, const float* flow, const float* dflow, float* co
       const float dyz = iyz + ixy * a + iyy * c;
       const float psiD = 1.0f / std::sqrt(dz * dz + gamma * (dxz * dxz + dyz * dyz) + eps2);
       const float g = gamma * psiD;
-      coef[kD1 * n + i] = psiD * ix * ix + g * (ixx * ixx + ixy * ixy);
-      coef[kD2 * n + i] = psiD * iy * iy + g * (ixy * ixy + iyy * iyy);
+      coef[kA11 * n + i] = psiD * ix * ix + g * (ixx * ixx + ixy * ixy);
+      coef[kA22 * n + i] = psiD * iy * iy + g * (ixy * ixy + iyy * iyy);
       coef[kA12 * n + i] = psiD * ix * iy + g * (ixx * ixy + ixy * iyy);
       coef[kB1 * n + i] = -(psiD * ix * iz + g * (ixx * ixz + ixy * iyz));
       coef[kB2 * n + i] = -(psiD * iy * iz + g * (ixy * ixz + iyy * iyz));
 
-      const std::size_t e = ro + borderIndex(x + 1, w, b.mirror), wi = ro + borderIndex(x - 1, w, b.mirror);
       const std::size_t s = rs + x, no = rn + x;
       const float ux = 0.5f * ((u[e] + du[e]) - (u[wi] + du[wi]));
       const float uy = 0.5f * ((u[s] + du[s]) - (u[no] + du[no]));
       const float vx = 0.5f * ((v[e] + dv[e]) - (v[wi] + dv[wi]));
       const float vy = 0.5f * ((v[s] + dv[s]) - (v[no] + dv[no]));
       coef[kPsiS * n + i] = 1.0f / std::sqrt(ux * ux + uy * uy + vx * vx + vy * vy + eps2);
-    }
+    };
+    const auto edge = [&](int x) {
+      pixel(x, ro + borderIndex(x + 1, w, b.mirror), ro + borderIndex(x - 1, w, b.mirror));
+    };
+    edge(0);
+    for (int x = 1; x < w - 1; ++x) pixel(x, ro + x + 1, ro + x - 1);
+    edge(w - 1);
   }
 }
 
-// smoothness: edge weights alpha (psi_i + psi_j) / 2 to the east and south
+// smoothness: edge weights alpha (psi_i + psi_j) / 2 to the four
 // neighbours (0 across the border: Neumann), the divergence of the current
-// flow into the right-hand side, and the inverse of the diagonal.
-void smoothness(const float* flow, float* coef, int w, int h, float alpha, Rows rows) {
+// flow into the right-hand side and the inverse of the diagonal, written as
+// the pixel's SOR record.
+void smoothness(const float* flow, const float* coef, const Checker& ck, int w, int h, float alpha,
+                Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
   const float* u = flow;
   const float* v = flow + n;
   const float* psi = coef + kPsiS * n;
   const int y0 = rows.y0, y1 = rows.y1;
   for (int y = y0; y < y1; ++y) {
-    for (int x = 0; x < w; ++x) {
+    // One pixel with its neighbour indices (the pixel itself across the
+    // border, where the weight is 0).
+    const auto pixel = [&](int x, std::size_t i, float we, float ww, float ws, float wn, std::size_t e,
+                           std::size_t wi, std::size_t s, std::size_t no) {
+      const float divU = we * (u[e] - u[i]) + ww * (u[wi] - u[i]) + ws * (u[s] - u[i]) + wn * (u[no] - u[i]);
+      const float divV = we * (v[e] - v[i]) + ww * (v[wi] - v[i]) + ws * (v[s] - v[i]) + wn * (v[no] - v[i]);
+      const float sum = we + ww + ws + wn;
+      const int c = (x + y) & 1;
+      const std::size_t q = ck.index(x, y);
+      ck.field(c, kWE)[q] = we;
+      ck.field(c, kWW)[q] = ww;
+      ck.field(c, kWS)[q] = ws;
+      ck.field(c, kWN)[q] = wn;
+      ck.field(c, kCA12)[q] = coef[kA12 * n + i];
+      ck.field(c, kCB1)[q] = coef[kB1 * n + i] + divU;
+      ck.field(c, kCB2)[q] = coef[kB2 * n + i] + divV;
+      // The SOR sweeps multiply by the inverse diagonal (no divisions in the hot loop).
+      ck.field(c, kInvD1)[q] = 1.0f / (coef[kA11 * n + i] + sum);
+      ck.field(c, kInvD2)[q] = 1.0f / (coef[kA22 * n + i] + sum);
+    };
+    const auto generic = [&](int x) {
       const std::size_t i = static_cast<std::size_t>(y) * w + x;
       const float we = x + 1 < w ? alpha * (0.5f * (psi[i] + psi[i + 1])) : 0.0f;
       const float ww = x > 0 ? alpha * (0.5f * (psi[i - 1] + psi[i])) : 0.0f;
       const float ws = y + 1 < h ? alpha * (0.5f * (psi[i] + psi[i + w])) : 0.0f;
       const float wn = y > 0 ? alpha * (0.5f * (psi[i - w] + psi[i])) : 0.0f;
-      const std::size_t e = x + 1 < w ? i + 1 : i, wi = x > 0 ? i - 1 : i;
-      const std::size_t s = y + 1 < h ? i + w : i, no = y > 0 ? i - w : i;
-      const float divU = we * (u[e] - u[i]) + ww * (u[wi] - u[i]) + ws * (u[s] - u[i]) + wn * (u[no] - u[i]);
-      const float divV = we * (v[e] - v[i]) + ww * (v[wi] - v[i]) + ws * (v[s] - v[i]) + wn * (v[no] - v[i]);
-      const float sum = we + ww + ws + wn;
-      coef[kWE * n + i] = we;
-      coef[kWS * n + i] = ws;
-      coef[kB1 * n + i] += divU;
-      coef[kB2 * n + i] += divV;
-      // The SOR sweeps multiply by the inverse diagonal (no divisions in the hot loop).
-      coef[kD1 * n + i] = 1.0f / (coef[kD1 * n + i] + sum);
-      coef[kD2 * n + i] = 1.0f / (coef[kD2 * n + i] + sum);
+      pixel(x, i, we, ww, ws, wn, x + 1 < w ? i + 1 : i, x > 0 ? i - 1 : i, y + 1 < h ? i + w : i,
+            y > 0 ? i - w : i);
+    };
+    if (y == 0 || y == h - 1) {
+      for (int x = 0; x < w; ++x) generic(x);
+      continue;
     }
+    generic(0);
+    const std::size_t row = static_cast<std::size_t>(y) * w;
+    for (int x = 1; x < w - 1; ++x) {
+      const std::size_t i = row + x;
+      pixel(x, i, alpha * (0.5f * (psi[i] + psi[i + 1])), alpha * (0.5f * (psi[i - 1] + psi[i])),
+            alpha * (0.5f * (psi[i] + psi[i + w])), alpha * (0.5f * (psi[i - w] + psi[i])), i + 1, i - 1,
+            i + w, i - w);
+    }
+    generic(w - 1);
   }
 }
 
-// sor: one half-sweep of red-black SOR over the pixels with (x + y) % 2 ==
-// parity. Their neighbours all have the other colour, so the half-sweep's
-// updates are independent and any execution order gives the same result.
-void sor(const float* coef, float* dflow, int w, int h, float omega, int parity, Rows rows) {
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  float* du = dflow;
-  float* dv = dflow + n;
-  const float* we = coef + kWE * n;
-  const float* ws = coef + kWS * n;
-  const float* d1 = coef + kD1 * n;
-  const float* d2 = coef + kD2 * n;
-  const float* a12 = coef + kA12 * n;
-  const float* b1 = coef + kB1 * n;
-  const float* b2 = coef + kB2 * n;
-  // One pixel; e, wi, s, no are the neighbour indices (the pixel itself
-  // across the border, where the weight is 0).
-  const auto relax = [&](std::size_t i, std::size_t e, std::size_t wi, std::size_t s, std::size_t no,
-                         float wW, float wN) {
-    const float wE = we[i], wS = ws[i];
-    const float su = wE * du[e] + wW * du[wi] + wS * du[s] + wN * du[no];
-    const float sv = wE * dv[e] + wW * dv[wi] + wS * dv[s] + wN * dv[no];
-    const float u1 = (1.0f - omega) * du[i] + omega * ((b1[i] - a12[i] * dv[i] + su) * d1[i]);
-    du[i] = u1;
-    dv[i] = (1.0f - omega) * dv[i] + omega * ((b2[i] - a12[i] * u1 + sv) * d2[i]);
-  };
-  const auto generic = [&](int x, int y) {
-    const std::size_t i = static_cast<std::size_t>(y) * w + x;
-    relax(i, x + 1 < w ? i + 1 : i, x > 0 ? i - 1 : i, y + 1 < h ? i + w : i, y > 0 ? i - w : i,
-          x > 0 ? we[i - 1] : 0.0f, y > 0 ? ws[i - w] : 0.0f);
-  };
-  const int y0 = rows.y0, y1 = rows.y1;
-  for (int y = y0; y < y1; ++y) {
+// One row of a half-sweep: n pixels of one colour, their records at index
+// j of the row's arrays and their neighbours' increments at j of duE, duW,
+// duS, duN (and dv*) in the other colour's arrays. Separate restrict
+// pointers let the compiler vectorise the loop.
+void sorRow(int count, float omega, float* __restrict du, float* __restrict dv, const float* __restrict duE,
+            const float* __restrict duW, const float* __restrict duS, const float* __restrict duN,
+            const float* __restrict dvE, const float* __restrict dvW, const float* __restrict dvS,
+            const float* __restrict dvN, const float* __restrict wE, const float* __restrict wW,
+            const float* __restrict wS, const float* __restrict wN, const float* __restrict a12,
+            const float* __restrict b1, const float* __restrict b2, const float* __restrict d1,
+            const float* __restrict d2) {
+  for (int j = 0; j < count; ++j) {
+    const float su = wE[j] * duE[j] + wW[j] * duW[j] + wS[j] * duS[j] + wN[j] * duN[j];
+    const float sv = wE[j] * dvE[j] + wW[j] * dvW[j] + wS[j] * dvS[j] + wN[j] * dvN[j];
+    const float u1 = (1.0f - omega) * du[j] + omega * ((b1[j] - a12[j] * dv[j] + su) * d1[j]);
+    du[j] = u1;
+    dv[j] = (1.0f - omega) * dv[j] + omega * ((b2[j] - a12[j] * u1 + sv) * d2[j]);
+  }
+}
+
+// sor: one half-sweep of red-black SOR over the pixels of one colour
+// ((x + y) % 2 == parity). Their neighbours all have the other colour, so
+// the half-sweep's updates are independent and any execution order gives
+// the same result as the GPU's.
+void sor(const Checker& ck, int w, float omega, int parity, Rows rows) {
+  const int c = parity, o = 1 - parity;
+  for (int y = rows.y0; y < rows.y1; ++y) {
+    // This colour's first column in the row; its east neighbour (x + 1)
+    // sits at the same compact index when `first` is 0, one further when 1.
     const int first = (y + parity) & 1;
-    if (y == 0 || y == h - 1) {
-      for (int x = first; x < w; x += 2) generic(x, y);
-      continue;
+    const std::size_t q = ck.index(first, y);
+    const std::size_t e = q + static_cast<std::size_t>(first), wi = e - 1;
+    const std::size_t s = q + ck.stride, no = q - ck.stride;
+    const float* duO = ck.field(o, kDU);
+    const float* dvO = ck.field(o, kDV);
+    sorRow((w - first + 1) / 2, omega, ck.field(c, kDU) + q, ck.field(c, kDV) + q, duO + e, duO + wi, duO + s,
+           duO + no, dvO + e, dvO + wi, dvO + s, dvO + no, ck.field(c, kWE) + q, ck.field(c, kWW) + q,
+           ck.field(c, kWS) + q, ck.field(c, kWN) + q, ck.field(c, kCA12) + q, ck.field(c, kCB1) + q,
+           ck.field(c, kCB2) + q, ck.field(c, kInvD1) + q, ck.field(c, kInvD2) + q);
+  }
+}
+
+// The increment back into the planar dflow (for robust() and update()).
+void unpack(const Checker& ck, float* dflow, int w, int h, Rows rows) {
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  for (int y = rows.y0; y < rows.y1; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int c = (x + y) & 1;
+      const std::size_t i = static_cast<std::size_t>(y) * w + x, q = ck.index(x, y);
+      dflow[i] = ck.field(c, kDU)[q];
+      dflow[n + i] = ck.field(c, kDV)[q];
     }
-    int x = first;
-    if (x == 0) {
-      generic(0, y);
-      x = 2;
-    }
-    // Interior: no border tests (the hot loop).
-    const std::size_t row = static_cast<std::size_t>(y) * w;
-    for (; x < w - 1; x += 2) {
-      const std::size_t i = row + x;
-      relax(i, i + 1, i - 1, i + w, i - w, we[i - 1], ws[i - w]);
-    }
-    if (x == w - 1) generic(x, y);
   }
 }
 
@@ -392,12 +444,20 @@ void update(float* flow, const float* dflow, int w, int h, Rows rows) {
   }
 }
 
-// Sets both planes of dflow to 0 on the band's rows.
-void zero(float* dflow, int w, int h, Rows rows) {
+// Sets the increment to 0 on the band's rows: both planes of dflow and the
+// checkerboard du, dv with their margins (the first band also clears the
+// top margin row, the last one the bottom).
+void zero(float* dflow, const Checker& ck, int w, int h, Rows rows) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
   const std::size_t a = static_cast<std::size_t>(rows.y0) * w, e = static_cast<std::size_t>(rows.y1) * w;
   std::fill(dflow + a, dflow + e, 0.0f);
   std::fill(dflow + n + a, dflow + n + e, 0.0f);
+  const std::size_t r0 = rows.y0 == 0 ? 0 : static_cast<std::size_t>(rows.y0) + 1;
+  const std::size_t r1 = static_cast<std::size_t>(rows.y1) + (rows.y1 == h ? 2 : 1);
+  for (int c = 0; c < 2; ++c) {
+    for (int f : {kDU, kDV})
+      std::fill(ck.field(c, f) + r0 * ck.stride, ck.field(c, f) + r1 * ck.stride, 0.0f);
+  }
 }
 
 // upsample: bilinear prolongation of the coarse flow, scaled by the size
@@ -427,7 +487,8 @@ void upsample(const float* coarse, int wc, int hc, float* fine, int wf, int hf) 
 struct Layout {
   std::vector<FlowLevel> levels;
   std::vector<std::size_t> i1, i2;  // offsets of the pyramid images
-  std::size_t tmp, tmp2, grad1, grad2, terms, coef, flowA, flowB, dflow, total;
+  std::size_t tmp, tmp2, grad1, grad2, terms, coef, flowA, flowB, dflow, checker, total;
+  std::size_t checkerStride, checkerPlane;
 };
 
 Layout layout(const FlowParams& params, int width, int height) {
@@ -456,6 +517,10 @@ Layout layout(const FlowParams& params, int width, int height) {
   l.flowA = take(2);
   l.flowB = take(2);
   l.dflow = take(2);
+  l.checkerStride = static_cast<std::size_t>(width + 1) / 2 + 2;
+  l.checkerPlane = (static_cast<std::size_t>(height) + 2) * l.checkerStride;
+  l.checker = at;
+  at += 2 * kFields * l.checkerPlane;
   l.total = at;
   return l;
 }
@@ -498,6 +563,7 @@ void opticalFlow(const float* frame1, const float* frame2, int width, int height
   float* grad2 = scratch + l.grad2;
   float* terms = scratch + l.terms;
   float* coef = scratch + l.coef;
+  const Checker ck{scratch + l.checker, l.checkerStride, l.checkerPlane};
   const float eps2 = params.epsilon * params.epsilon;
   for (int k = nl - 1; k >= 0; --k) {
     const int w = l.levels[k].width, h = l.levels[k].height;
@@ -519,19 +585,21 @@ void opticalFlow(const float* frame1, const float* frame2, int width, int height
       sync();
       for (int outer = 0; outer < params.outerIterations; ++outer) {
         warp(i1, i2, grad1, grad2, flow, terms, w, h, r);
-        zero(dflow, w, h, r);
+        zero(dflow, ck, w, h, r);
         sync();
         for (int inner = 0; inner < params.innerIterations; ++inner) {
           robust(terms, flow, dflow, coef, w, h, params.gamma, eps2, b, r);
           sync();
-          smoothness(flow, coef, w, h, params.alpha, r);
+          smoothness(flow, coef, ck, w, h, params.alpha, r);
           sync();
           for (int it = 0; it < params.sorIterations; ++it) {
-            sor(coef, dflow, w, h, params.omega, 0, r);
+            sor(ck, w, params.omega, 0, r);
             sync();
-            sor(coef, dflow, w, h, params.omega, 1, r);
+            sor(ck, w, params.omega, 1, r);
             sync();
           }
+          unpack(ck, dflow, w, h, r);
+          sync();
         }
         update(flow, dflow, w, h, r);
         sync();

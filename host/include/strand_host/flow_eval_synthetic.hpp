@@ -1,7 +1,9 @@
 // Frame pairs with known optical flow, for the accuracy tests and the
 // benchmarks: a real-looking texture (makeSutureScene plus band-limited
-// grain) warped by a known motion with bicubic resampling. The truth is
-// defined on frame 1's grid: frame2(x + w(x)) = frame1(x).
+// grain) warped by a known motion. Frames are rendered at 4x resolution
+// (bicubic resampling) and box-filtered down, so sub-pixel shifts are exact
+// to a few thousandths of a pixel. The truth is defined on frame 1's grid:
+// frame2(x + w(x)) = frame1(x).
 #pragma once
 
 #include <cstdint>
