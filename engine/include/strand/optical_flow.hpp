@@ -51,7 +51,7 @@ struct FlowParams {
   // where a residual vanishes.
   float epsilon = 0.001f;
   // Pyramid scale factor per level, 0 < eta < 1. 0.9 is a little more
-  // accurate (Sintel clean_easy 0.225 vs 0.229 px) for twice the time.
+  // accurate (Sintel clean_easy 0.225 vs 0.229 px) for 1.7x the time.
   float eta = 0.75f;
   // Gaussian pre-smoothing of both frames at full resolution, in pixels
   // (0 turns it off). Removes aliasing and noise before the derivatives:
@@ -68,7 +68,7 @@ struct FlowParams {
   // Number of pyramid levels; 0 picks the most that minLevelSize allows.
   int levels = 0;
   // Fixed-point (warping) iterations per level: 3 costs 0.008 px on Sintel
-  // clean_easy, 10 gains 0.009 px for twice the time.
+  // clean_easy, 10 gains 0.009 px for 1.5x the time.
   int outerIterations = 5;
   // Lagged-nonlinearity iterations per warp: the robust weights are
   // recomputed from the current increment this many times (1 costs
