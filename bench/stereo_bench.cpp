@@ -50,10 +50,10 @@ namespace {
 
 struct Row {
   StageBenchResult r;
-  long items = 0;          // pixels or curve samples per frame
-  std::string unit;        // "Mpix/s" or "Mpoints/s"
-  std::string error;       // non-empty: the measurement failed
-  std::string command;     // how to reproduce a device row
+  long items = 0;       // pixels or curve samples per frame
+  std::string unit;     // "Mpix/s" or "Mpoints/s"
+  std::string error;    // non-empty: the measurement failed
+  std::string command;  // how to reproduce a device row
 };
 
 std::vector<std::string> splitComma(const std::string& s) {
@@ -136,7 +136,10 @@ class StereoBench {
  public:
   StereoBench(fs::path out, std::vector<std::pair<int, int>> sizes, std::vector<int> points, int frames,
               std::vector<std::string> backends)
-      : out_(std::move(out)), sizes_(std::move(sizes)), points_(std::move(points)), frames_(frames),
+      : out_(std::move(out)),
+        sizes_(std::move(sizes)),
+        points_(std::move(points)),
+        frames_(frames),
         backends_(std::move(backends)) {}
 
   int run() {
@@ -182,8 +185,8 @@ class StereoBench {
     cfg.height = h;
     cfg.frames = framesFor(&backend.info(), items, frames_);
     cfg.warmup = 3;
-    std::fprintf(stderr, "%s %dx%d on %s (%d frames) ... ", stage.c_str(), w, h, strand::toString(backend.kind()),
-                 cfg.frames);
+    std::fprintf(stderr, "%s %dx%d on %s (%d frames) ... ", stage.c_str(), w, h,
+                 strand::toString(backend.kind()), cfg.frames);
     Row row;
     row.items = items;
     row.unit = unit;
@@ -215,7 +218,8 @@ class StereoBench {
   }
 
   std::string cvDevice(const std::string& what) const {
-    return std::string("OpenCV ") + CV_VERSION + " " + what + ", cv threads " + std::to_string(cv::getNumThreads());
+    return std::string("OpenCV ") + CV_VERSION + " " + what + ", cv threads " +
+           std::to_string(cv::getNumThreads());
   }
 
   void baselineRemap(int w, int h) {
@@ -271,8 +275,8 @@ class StereoBench {
     std::fprintf(stderr, "project %d host reference (%d frames) ... ", n, frames);
     t = timeWall(frames, [&] { (void)strand::geometry::projectStereo(rig, samples); });
     report(baselineRow("project", "host-double",
-                       "strand_host projectStereo (double, 1 thread; pixel, J, J t, J n, J b)", n, 1, frames, t,
-                       "Mpoints/s"));
+                       "strand_host projectStereo (double, 1 thread; pixel, J, J t, J n, J b)", n, 1, frames,
+                       t, "Mpoints/s"));
   }
 
   void baselineDeproject(int n) {
@@ -286,8 +290,8 @@ class StereoBench {
         (void)strand::geometry::deproject(proj[i], samples[i], {0.5, 0.5}, {-0.25, -0.25});
       }
     });
-    report(baselineRow("deproject", "host-double", "strand_host deproject (double, 1 thread, SVD per sample)", n,
-                       1, frames, t, "Mpoints/s"));
+    report(baselineRow("deproject", "host-double", "strand_host deproject (double, 1 thread, SVD per sample)",
+                       n, 1, frames, t, "Mpoints/s"));
   }
 
   std::string table() const {
@@ -334,14 +338,17 @@ class StereoBench {
     std::string md = "# Stereo device stages benchmark\n\n";
     md += "CPU: " + cpuModel() + " (" + std::to_string(std::thread::hardware_concurrency()) +
           " threads); load average " + loadBefore_ + " before, " + loadAverage() + " after.\n\n";
-    md += "Device rows: stage timers, one frame at a time (reproduce one with its `strand bench` command in "
-          "stereo_bench.json). Baseline rows: wall time. For project/deproject the frame is N x 1 curve samples "
-          "and throughput is millions of samples per second.\n\n";
+    md +=
+        "Device rows: stage timers, one frame at a time (reproduce one with its `strand bench` command in "
+        "stereo_bench.json). Baseline rows: wall time. For project/deproject the frame is N x 1 curve "
+        "samples "
+        "and throughput is millions of samples per second.\n\n";
     md += table();
     for (const auto& n : notes_) md += "\n- " + n;
     std::ofstream(out_ / "stereo_bench.md") << md << "\n";
     std::printf("%s", table().c_str());
-    std::fprintf(stderr, "wrote %s and %s\n", (out_ / "stereo_bench.json").c_str(), (out_ / "stereo_bench.md").c_str());
+    std::fprintf(stderr, "wrote %s and %s\n", (out_ / "stereo_bench.json").c_str(),
+                 (out_ / "stereo_bench.md").c_str());
   }
 
   fs::path out_;

@@ -27,13 +27,16 @@ std::string errorOf(F&& f, ErrorCode expected) {
   return {};
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 }  // namespace
 
 TEST(BadInput, EmptyImage) {
   auto be = cpu::create();
-  EXPECT_TRUE(contains(errorOf([&] { segment(*be, Image(), FrangiParams{}); }, ErrorCode::InvalidImage), "empty"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { segment(*be, Image(), FrangiParams{}); }, ErrorCode::InvalidImage), "empty"));
   EXPECT_TRUE(contains(errorOf([&] { toGrey(cv::Mat()); }, ErrorCode::InvalidImage), "empty"));
 }
 
@@ -41,9 +44,11 @@ TEST(BadInput, NonPositiveSigma) {
   auto be = cpu::create();
   FrangiParams p;
   p.sigmas = {0.0f};
-  EXPECT_TRUE(contains(errorOf([&] { segment(*be, Image(64, 48, 1), p); }, ErrorCode::InvalidArgument), "sigma"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { segment(*be, Image(64, 48, 1), p); }, ErrorCode::InvalidArgument), "sigma"));
   p.sigmas = {-2.0f};
-  EXPECT_TRUE(contains(errorOf([&] { segment(*be, Image(64, 48, 1), p); }, ErrorCode::InvalidArgument), "sigma"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { segment(*be, Image(64, 48, 1), p); }, ErrorCode::InvalidArgument), "sigma"));
 }
 
 TEST(BadInput, SigmaWhoseKernelExceedsTheImage) {
@@ -58,19 +63,22 @@ TEST(BadInput, NonFinitePixels) {
   auto be = cpu::create();
   Image img(64, 48, 1, 0.5f);
   img.at(10, 20) = std::numeric_limits<float>::infinity();
-  EXPECT_TRUE(contains(errorOf([&] { segment(*be, img, FrangiParams{}); }, ErrorCode::InvalidImage), "non-finite"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { segment(*be, img, FrangiParams{}); }, ErrorCode::InvalidImage), "non-finite"));
   cv::Mat m(48, 64, CV_32F, cv::Scalar(0.5));
   m.at<float>(5, 6) = std::numeric_limits<float>::quiet_NaN();
   EXPECT_TRUE(contains(errorOf([&] { toGrey(m); }, ErrorCode::InvalidImage), "non-finite"));
 }
 
 TEST(BadInput, UnsupportedPixelType) {
-  EXPECT_TRUE(contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_64F, cv::Scalar(0))); }, ErrorCode::InvalidImage),
-                       "unsupported pixel type"));
-  EXPECT_TRUE(contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_8SC1, cv::Scalar(0))); }, ErrorCode::InvalidImage),
-                       "unsupported pixel type"));
-  EXPECT_TRUE(contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_8UC2, cv::Scalar(0))); }, ErrorCode::InvalidImage),
-                       "channel"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_64F, cv::Scalar(0))); }, ErrorCode::InvalidImage),
+               "unsupported pixel type"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_8SC1, cv::Scalar(0))); }, ErrorCode::InvalidImage),
+               "unsupported pixel type"));
+  EXPECT_TRUE(contains(
+      errorOf([&] { toGrey(cv::Mat(8, 8, CV_8UC2, cv::Scalar(0))); }, ErrorCode::InvalidImage), "channel"));
 }
 
 TEST(BadInput, MissingBackendOrDevice) {

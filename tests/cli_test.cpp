@@ -2,13 +2,13 @@
 // a one-line error for each kind of bad input.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <sys/wait.h>
-#include <unistd.h>
 #include <sstream>
 
 #include "cpu/cpu_backend.hpp"
@@ -45,7 +45,8 @@ class Cli : public ::testing::Test {
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
     EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos) << "error should mention '" << mention << "': " << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos)
+        << "error should mention '" << mention << "': " << r.err;
   }
   std::string binary_;
   fs::path dir_;
@@ -55,8 +56,9 @@ class Cli : public ::testing::Test {
 }  // namespace
 
 TEST_F(Cli, FrangiOutputsReadBack) {
-  const CliRun r = run("frangi " + path("scene.png") + " " + path("v.tif") + " --backend cpu --sigmas 1.5,2.5 --dark" +
-                    " --direction " + path("d.tif") + " --scale-out " + path("s.tif"));
+  const CliRun r =
+      run("frangi " + path("scene.png") + " " + path("v.tif") + " --backend cpu --sigmas 1.5,2.5 --dark" +
+          " --direction " + path("d.tif") + " --scale-out " + path("s.tif"));
   ASSERT_EQ(r.code, 0) << r.err;
   // V is a 1-channel float TIFF that OpenCV reads.
   cv::Mat v = cv::imread(path("v.tif"), cv::IMREAD_UNCHANGED);
@@ -75,8 +77,9 @@ TEST_F(Cli, FrangiOutputsReadBack) {
 }
 
 TEST_F(Cli, BlurredDirectionIsWrittenWithBlur) {
-  const CliRun r = run("frangi " + path("scene.png") + " " + path("v.tif") + " --backend cpu --sigma 2 --blur 1.5" +
-                    " --blur-mode tensor --direction " + path("d.tif"));
+  const CliRun r =
+      run("frangi " + path("scene.png") + " " + path("v.tif") + " --backend cpu --sigma 2 --blur 1.5" +
+          " --blur-mode tensor --direction " + path("d.tif"));
   ASSERT_EQ(r.code, 0) << r.err;
   FrangiParams p;
   p.sigmas = {2.0f};
@@ -92,7 +95,8 @@ TEST_F(Cli, SixteenBitAndColourInputs) {
   ASSERT_EQ(run("frangi " + path("s16.png") + " " + path("a.tif") + " --backend cpu").code, 0);
   ASSERT_EQ(run("frangi " + path("scene.png") + " " + path("b.tif") + " --backend cpu").code, 0);
   // 8-bit x 257 / 65535 == 8-bit / 255: identical results.
-  EXPECT_LT(test::maxAbsDiff(host::readFloatTiffFile(path("a.tif")), host::readFloatTiffFile(path("b.tif"))), 1e-9f);
+  EXPECT_LT(test::maxAbsDiff(host::readFloatTiffFile(path("a.tif")), host::readFloatTiffFile(path("b.tif"))),
+            1e-9f);
   cv::Mat bgr;
   cv::cvtColor(scene_, bgr, cv::COLOR_GRAY2BGR);
   cv::imwrite(path("c.png"), bgr);
@@ -138,7 +142,7 @@ TEST_F(Cli, FallbackOnlyWhenAsked) {
   expectBadInput("frangi " + path("scene.png") + " " + path("o.tif") + " --backend vulkan --device zzz-none",
                  "zzz-none");
   const CliRun r = run("frangi " + path("scene.png") + " " + path("o.tif") +
-                    " --backend vulkan --device zzz-none --fallback");
+                       " --backend vulkan --device zzz-none --fallback");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("fell back to cpu"), std::string::npos) << r.err;
 }

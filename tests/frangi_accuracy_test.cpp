@@ -10,8 +10,8 @@
 #include "core/frangi_math.hpp"
 #include "cpu/cpu_backend.hpp"
 #include "strand/segmentation.hpp"
-#include "support/geometry.hpp"
 #include "strand_host/frangi_accuracy.hpp"
+#include "support/geometry.hpp"
 #include "support/synthetic.hpp"
 
 using namespace strand;
@@ -65,7 +65,8 @@ TEST(FrangiAccuracy, WinningScaleFollowsWidth) {
   // A Gaussian profile of width w under sigma^2-normalised second
   // derivatives responds most at sigma = sqrt(2) w; sigmas step by 0.25.
   auto be = cpu::create();
-  for (double w : {1.0, 1.5, 2.0, 3.0}) EXPECT_NEAR(host::winningSigma(*be, w), std::sqrt(2.0) * w, 0.26) << w;
+  for (double w : {1.0, 1.5, 2.0, 3.0})
+    EXPECT_NEAR(host::winningSigma(*be, w), std::sqrt(2.0) * w, 0.26) << w;
 }
 
 TEST(FrangiAccuracy, CircleDirectionIsTangent) {

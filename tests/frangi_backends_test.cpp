@@ -17,8 +17,8 @@ namespace {
 
 Image testImage() {
   // Straight and crossing lines, a ring, texture noise: 128x96.
-  std::vector<LineSpec> lines{{40.2, 30.5, 0.3, 1.5, 0.35}, {80.0, 50.0, 1.9, 2.0, 0.3},
-                              {64.0, 48.0, 2.6, 1.2, -0.25}};
+  std::vector<LineSpec> lines{
+      {40.2, 30.5, 0.3, 1.5, 0.35}, {80.0, 50.0, 1.9, 2.0, 0.3}, {64.0, 48.0, 2.6, 1.2, -0.25}};
   Image img = renderLines(128, 96, lines, 0.4);
   Image ring = renderCircle(128, 96, 70.0, 45.0, 25.0, 1.5, 0.2, 0.0);
   for (int y = 0; y < 96; ++y)
@@ -59,8 +59,9 @@ void expectAgree(const SegmentationResult& ref, const SegmentationResult& got, c
   for (int y = 0; y < ref.vesselness.height(); ++y) {
     for (int x = 0; x < ref.vesselness.width(); ++x) {
       if (ref.vesselness.at(x, y) <= 0.01f * vmax) continue;
-      worstDir = std::max(worstDir, orientationErrorDeg(ref.direction.at(x, y, 0), ref.direction.at(x, y, 1),
-                                                        got.direction.at(x, y, 0), got.direction.at(x, y, 1)));
+      worstDir =
+          std::max(worstDir, orientationErrorDeg(ref.direction.at(x, y, 0), ref.direction.at(x, y, 1),
+                                                 got.direction.at(x, y, 0), got.direction.at(x, y, 1)));
       if (ref.scale.at(x, y) != got.scale.at(x, y)) ++mismatchedScale;
     }
   }

@@ -23,8 +23,8 @@ struct CataRig {
   const char* name;
   Intrinsics camera;
   MirrorParams nominal;
-  double standoff;   // pattern centre to mirror (mm)
-  double spacing;    // grid pitch (mm)
+  double standoff;  // pattern centre to mirror (mm)
+  double spacing;   // grid pitch (mm)
 };
 
 // Jackson 2016 sec. 4.3: 1920x1080, 50 mm lens (5.86 um pixels: f = 8530 px),
@@ -63,12 +63,14 @@ Scene makeScene(const CataRig& s, std::mt19937& rng, double noisePx, cv::Size gr
   std::uniform_real_distribution<double> u(-1, 1);
   std::normal_distribution<double> noise(0, noisePx);
   Scene sc;
-  sc.truth = {s.nominal.theta + 2 * kDeg * u(rng), s.nominal.phi + 3 * kDeg * u(rng), s.nominal.r * (1 + 0.05 * u(rng))};
+  sc.truth = {s.nominal.theta + 2 * kDeg * u(rng), s.nominal.phi + 3 * kDeg * u(rng),
+              s.nominal.r * (1 + 0.05 * u(rng))};
   const Eigen::Vector3d n = mirrorNormal(sc.truth);
   // Pattern centre on a ray slightly left of the axis, `standoff` before the mirror.
   // A quarter of the half field left of the axis: the mirror image lands right of it.
   const double halfFov = std::atan(s.camera.width / (2 * s.camera.K(0, 0)));
-  const Eigen::Vector3d ray = Eigen::Vector3d(std::tan(-0.25 * halfFov * (1 + 0.2 * u(rng))), 0.05 * u(rng), 1).normalized();
+  const Eigen::Vector3d ray =
+      Eigen::Vector3d(std::tan(-0.25 * halfFov * (1 + 0.2 * u(rng))), 0.05 * u(rng), 1).normalized();
   const double standoff = s.standoff * (1 + 0.1 * u(rng));
   const Eigen::Vector3d centre = ray * ((sc.truth.r - standoff) / n.dot(ray));
   Eigen::Matrix3d R;
@@ -106,7 +108,8 @@ struct Accuracy {
   double maxAngle = 0, maxRelD = 0, sumAngle2 = 0, sumRelD2 = 0, maxRms = 0, maxCond = 0;
   int trials = 0, converged = 0, maxIter = 0;
   void add(const MirrorCalibration& c, const Scene& sc) {
-    const double a = angleDeg(c.normal, mirrorNormal(sc.truth)), d = std::abs(c.distance - sc.truth.r) / sc.truth.r;
+    const double a = angleDeg(c.normal, mirrorNormal(sc.truth)),
+                 d = std::abs(c.distance - sc.truth.r) / sc.truth.r;
     maxAngle = std::max(maxAngle, a);
     maxRelD = std::max(maxRelD, d);
     sumAngle2 += a * a;
@@ -118,10 +121,12 @@ struct Accuracy {
     converged += c.converged ? 1 : 0;
   }
   void print(const char* what) const {
-    std::printf("%s: %d trials, %d converged (<= %d iterations); n error RMS %.5f deg max %.5f deg; d error RMS %.4f%% "
-                "max %.4f%%; max residual %.3f px; condition <= %.3g\n",
-                what, trials, converged, maxIter, std::sqrt(sumAngle2 / trials), maxAngle,
-                100 * std::sqrt(sumRelD2 / trials), 100 * maxRelD, maxRms, maxCond);
+    std::printf(
+        "%s: %d trials, %d converged (<= %d iterations); n error RMS %.5f deg max %.5f deg; d error RMS "
+        "%.4f%% "
+        "max %.4f%%; max residual %.3f px; condition <= %.3g\n",
+        what, trials, converged, maxIter, std::sqrt(sumAngle2 / trials), maxAngle,
+        100 * std::sqrt(sumRelD2 / trials), 100 * maxRelD, maxRms, maxCond);
   }
 };
 
@@ -187,7 +192,8 @@ TEST(MirrorCalibration, ThesisGaussNewtonVariantConverges) {
       o.maxIterations = 200;
       for (int trial = 0; trial < 25; ++trial) {
         const Scene sc = makeScene(s, rng, 0.2);
-        const MirrorCalibration c = calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, s.nominal, o);
+        const MirrorCalibration c =
+            calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, s.nominal, o);
         EXPECT_TRUE(c.converged) << s.name << " lambda " << lambda;
         gn.add(c, sc);
       }
@@ -243,9 +249,11 @@ TEST(MirrorCalibration, ResolvesTheMirroredGridLabelling) {
   for (std::size_t k = 0; k < perms.size(); ++k) {
     // The finder hands back the mirrored grid in some other order.
     std::vector<Eigen::Vector2d> shuffled(sc.mirrored.size());
-    for (std::size_t i = 0; i < shuffled.size(); ++i) shuffled[static_cast<std::size_t>(perms[k][i])] = sc.mirrored[i];
+    for (std::size_t i = 0; i < shuffled.size(); ++i)
+      shuffled[static_cast<std::size_t>(perms[k][i])] = sc.mirrored[i];
     int labelling = -1;
-    const MirrorCalibration c = calibrateMirrorFromGrid(s.camera, spec, sc.direct, shuffled, s.nominal, {}, &labelling);
+    const MirrorCalibration c =
+        calibrateMirrorFromGrid(s.camera, spec, sc.direct, shuffled, s.nominal, {}, &labelling);
     EXPECT_EQ(labelling, static_cast<int>(k));
     EXPECT_LT(angleDeg(c.normal, mirrorNormal(sc.truth)), 0.1);
     EXPECT_LT(c.rms, 0.3);
@@ -334,8 +342,11 @@ TEST(MirrorCalibration, BadInputIsAnError) {
       rowM(sc.mirrored.begin(), sc.mirrored.begin() + 8);
   expectError([&] { calibrateMirror(s.camera, row, rowD, rowM, s.nominal); }, "mirror calibration");
   // A nominal mirror that puts the pattern's image behind the camera.
-  expectError([&] { calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, MirrorParams{0, -45 * kDeg, 4243}); },
-              "behind the camera");
+  expectError(
+      [&] {
+        calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, MirrorParams{0, -45 * kDeg, 4243});
+      },
+      "behind the camera");
   // The "mirror" view is the direct view again: nothing to estimate.
   expectError([&] { calibrateMirror(s.camera, sc.points, sc.direct, sc.direct); }, "mirror");
   // Non-finite input, bad options.
@@ -344,7 +355,11 @@ TEST(MirrorCalibration, BadInputIsAnError) {
   expectError([&] { calibrateMirror(s.camera, sc.points, nanD, sc.mirrored, s.nominal); }, "not finite");
   MirrorCalibrationOptions o;
   o.stepScale = 0;
-  expectError([&] { calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, s.nominal, o); }, "step scale");
-  expectError([&] { calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, MirrorParams{0, 0.7, -5}); },
-              "r > 0");
+  expectError([&] { calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, s.nominal, o); },
+              "step scale");
+  expectError(
+      [&] {
+        calibrateMirror(s.camera, sc.points, sc.direct, sc.mirrored, MirrorParams{0, 0.7, -5});
+      },
+      "r > 0");
 }

@@ -3,6 +3,8 @@
 // mirror (right half) of one 1920x1080 image.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdlib>
@@ -10,8 +12,6 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "strand_host/geometry/mirror_calibration.hpp"
 #include "strand_host/geometry/rig_io.hpp"
@@ -46,7 +46,8 @@ const Frame& frame() {
     const Eigen::Vector3d n = mirrorNormal(fr.truth);
     const Eigen::Vector3d ray = Eigen::Vector3d(std::tan(-1.6 * kDeg), 0.002, 1).normalized();
     const Eigen::Vector3d centre = ray * ((fr.truth.r - 300) / n.dot(ray));
-    const Eigen::Vector3d ex = (n - Eigen::Vector3d::UnitY() * n.y()).normalized(), ey = Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d ex = (n - Eigen::Vector3d::UnitY() * n.y()).normalized(),
+                          ey = Eigen::Vector3d::UnitY();
     Pose p;
     p.R << ex, ey, ex.cross(ey);
     p.R = p.R * Eigen::AngleAxisd(6 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -75,7 +76,8 @@ class MirrorCalibrateCli : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   int run(const std::string& args, std::string* out, std::string* err) const {
-    const int status = std::system((binary_ + " " + args + " >" + path("o.txt") + " 2>" + path("e.txt")).c_str());
+    const int status =
+        std::system((binary_ + " " + args + " >" + path("o.txt") + " 2>" + path("e.txt")).c_str());
     std::ifstream o(path("o.txt")), e(path("e.txt"));
     std::stringstream so, se;
     so << o.rdbuf();
@@ -115,8 +117,9 @@ TEST_F(MirrorCalibrateCli, RecoversTheMirrorFromOneFrame) {
     EXPECT_TRUE(m.converged);
     const double nErr = angleDeg(mirrorNormal(m.params), mirrorNormal(f.truth));
     const double dErr = std::abs(m.params.r - f.truth.r) / f.truth.r;
-    std::printf("calibrate-mirror on a rendered frame: n error %.4f deg, d error %.4f %%, residual %.3f / %.3f px\n",
-                nErr, 100 * dErr, m.rmsDirect, m.rmsMirror);
+    std::printf(
+        "calibrate-mirror on a rendered frame: n error %.4f deg, d error %.4f %%, residual %.3f / %.3f px\n",
+        nErr, 100 * dErr, m.rmsDirect, m.rmsMirror);
     EXPECT_LT(nErr, 0.1);
     EXPECT_LT(dErr, 0.001);
     EXPECT_LT(m.rmsMirror, 0.2);
@@ -124,8 +127,8 @@ TEST_F(MirrorCalibrateCli, RecoversTheMirrorFromOneFrame) {
 }
 
 TEST_F(MirrorCalibrateCli, BadInputIsAOneLineError) {
-  const std::string base = "calibrate-mirror --camera " + path("cam.yml") + " --grid 8x6 --spacing 30 --out " +
-                           path("mirror.yml");
+  const std::string base =
+      "calibrate-mirror --camera " + path("cam.yml") + " --grid 8x6 --spacing 30 --out " + path("mirror.yml");
   cv::imwrite(path("direct_only.png"), frame().directOnly);
   expectBadInput(base + " --image " + path("direct_only.png"), "too few pattern detections");
   expectBadInput(base + " --image " + path("frame.png") + " --mirror-region 900,0,1020,1080", "overlap");

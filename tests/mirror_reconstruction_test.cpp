@@ -40,7 +40,8 @@ struct Rig {
   // A plane containing n and the vertical: both views see it at ~45 deg.
   Eigen::Matrix3d facing() const {
     const Eigen::Vector3d n = mirrorNormal(truth);
-    const Eigen::Vector3d ex = (n - Eigen::Vector3d::UnitY() * n.y()).normalized(), ey = Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d ex = (n - Eigen::Vector3d::UnitY() * n.y()).normalized(),
+                          ey = Eigen::Vector3d::UnitY();
     Eigen::Matrix3d R;
     R << ex, ey, ex.cross(ey);
     return R;
@@ -69,7 +70,8 @@ double rigidFitRms(const std::vector<Eigen::Vector3d>& p, const std::vector<Eige
 
 // First-order expected squared residual of that fit: tr((I - H) Sigma), with
 // H the projector onto the fit's 6 linearised degrees of freedom.
-double predictedFitMeanSquare(const std::vector<Eigen::Vector3d>& q, const std::vector<Eigen::Matrix3d>& cov) {
+double predictedFitMeanSquare(const std::vector<Eigen::Vector3d>& q,
+                              const std::vector<Eigen::Matrix3d>& cov) {
   const int n = static_cast<int>(q.size());
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& x : q) c += x;
@@ -95,7 +97,8 @@ MirrorCalibration calibrate(const Rig& rig, std::mt19937& rng, double noisePx) {
   spec.grid = {8, 6};
   spec.spacing = 30;
   const auto pts = patternPoints(spec);
-  const Eigen::Matrix3d R = rig.facing() * Eigen::AngleAxisd(5 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Matrix3d R =
+      rig.facing() * Eigen::AngleAxisd(5 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const Eigen::Vector3d t = rig.workCentre() + Eigen::Vector3d(0, -80, 0) - R * Eigen::Vector3d(105, 75, 0);
   std::vector<Eigen::Vector2d> direct, mirrored;
   for (const auto& p : pts) {
@@ -122,14 +125,16 @@ TEST(MirrorReconstruction, ErrorMatchesFirstOrderCovariance) {
     double sq = 0, maha = 0;
     const int samples = 3000;
     for (int k = 0; k < samples; ++k) {
-      const TriangulatedPoint t = reconstructCatadioptric(rig.camera, rig.truth, a + Eigen::Vector2d(noise(rng), noise(rng)),
-                                                          b + Eigen::Vector2d(noise(rng), noise(rng)));
+      const TriangulatedPoint t =
+          reconstructCatadioptric(rig.camera, rig.truth, a + Eigen::Vector2d(noise(rng), noise(rng)),
+                                  b + Eigen::Vector2d(noise(rng), noise(rng)));
       const Eigen::Vector3d e = t.X - X;
       sq += e.squaredNorm();
       maha += e.dot(cov.inverse() * e);
     }
-    std::printf("catadioptric, sigma %.1f px: RMS 3-D error %.4f mm, first-order %.4f mm, mean Mahalanobis^2 %.3f\n",
-                sigma, std::sqrt(sq / samples), std::sqrt(cov.trace()), maha / samples);
+    std::printf(
+        "catadioptric, sigma %.1f px: RMS 3-D error %.4f mm, first-order %.4f mm, mean Mahalanobis^2 %.3f\n",
+        sigma, std::sqrt(sq / samples), std::sqrt(cov.trace()), maha / samples);
     EXPECT_NEAR(std::sqrt(sq / samples) / std::sqrt(cov.trace()), 1.0, 0.06);
     EXPECT_NEAR(maha / samples, 3.0, 0.25);
   }
@@ -164,8 +169,10 @@ TEST(MirrorReconstruction, LegoPatternThroughAVolume) {
         std::vector<Eigen::Matrix3d> cov;
         for (const auto& p : pattern) {
           const Eigen::Vector3d X = R * p + t;
-          const Eigen::Vector2d a = projectPixel(View{rig.camera, Pose{}}, X) + Eigen::Vector2d(noise(rng), noise(rng));
-          const Eigen::Vector2d b = projectMirrored(rig.camera, rig.truth, X) + Eigen::Vector2d(noise(rng), noise(rng));
+          const Eigen::Vector2d a =
+              projectPixel(View{rig.camera, Pose{}}, X) + Eigen::Vector2d(noise(rng), noise(rng));
+          const Eigen::Vector2d b =
+              projectMirrored(rig.camera, rig.truth, X) + Eigen::Vector2d(noise(rng), noise(rng));
           const TriangulatedPoint tp = reconstructCatadioptric(rig.camera, cal.params, a, b);
           truth.push_back(X);
           recon.push_back(tp.X);
@@ -182,10 +189,11 @@ TEST(MirrorReconstruction, LegoPatternThroughAVolume) {
     const double n = calibrations * frames;
     const double mean = sumRms / n, var = sumRms2 / n - mean * mean;
     const double predicted = std::sqrt(sumPred / n), measured = std::sqrt(sumRms2 / n);
-    std::printf("LEGO pattern, %d frames, %.1f px brick noise: mean RMS %.3f mm, variance %.2e mm^2, max %.3f mm; "
-                "RMS of RMS %.3f mm vs first-order %.3f mm; absolute 3-D error RMS %.3f mm "
-                "(thesis Table 4.1: 0.20 / 0.36 / 0.81 mm dry / full / half water)\n",
-                static_cast<int>(n), sigma, mean, var, maxRms, measured, predicted, std::sqrt(sumAbs2 / (3 * n)));
+    std::printf(
+        "LEGO pattern, %d frames, %.1f px brick noise: mean RMS %.3f mm, variance %.2e mm^2, max %.3f mm; "
+        "RMS of RMS %.3f mm vs first-order %.3f mm; absolute 3-D error RMS %.3f mm "
+        "(thesis Table 4.1: 0.20 / 0.36 / 0.81 mm dry / full / half water)\n",
+        static_cast<int>(n), sigma, mean, var, maxRms, measured, predicted, std::sqrt(sumAbs2 / (3 * n)));
     // Residuals are the detection noise seen through the geometry: the
     // fit's first-order prediction holds (the mirror's own calibration error
     // is a near-rigid distortion that the SE(3) fit absorbs).

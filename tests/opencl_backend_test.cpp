@@ -191,14 +191,19 @@ TEST_F(OpenCLBackend, TwoCommandListsInFlight) {
 }
 
 TEST_F(OpenCLBackend, UnknownProgramOrEntryThrows) {
-  EXPECT_EQ(codeOf([&] { backend_->compile("no_such_program", "main", {16, 16}); }), ErrorCode::InvalidArgument);
+  EXPECT_EQ(codeOf([&] {
+              backend_->compile("no_such_program", "main", {16, 16});
+            }),
+            ErrorCode::InvalidArgument);
   auto list = backend_->createCommandList();
   Dispatch d;
   d.program = "no_such_program";
   d.entry = "main";
   EXPECT_EQ(codeOf([&] { list->dispatch(d); }), ErrorCode::InvalidArgument);
   if (hasEntry("image_ops/affine")) {
-    EXPECT_EQ(codeOf([&] { backend_->compile("image_ops", "no_such_entry", {16, 16}); }),
+    EXPECT_EQ(codeOf([&] {
+                backend_->compile("image_ops", "no_such_entry", {16, 16});
+              }),
               ErrorCode::InvalidArgument);
   }
 }
@@ -410,7 +415,8 @@ TEST_F(OpenCLBackend, WrapNativeHandles) {
   list->download(dst, out.data(), n * 4);
   list->submit();
   list->wait();
-  for (int i = 0; i < n; ++i) ASSERT_EQ(out[static_cast<std::size_t>(i)], 3.0f * static_cast<float>(i) + 1.0f);
+  for (int i = 0; i < n; ++i)
+    ASSERT_EQ(out[static_cast<std::size_t>(i)], 3.0f * static_cast<float>(i) + 1.0f);
   // A buffer of another backend is rejected.
   auto other = backend_->createCommandList();
   EXPECT_EQ(codeOf([&] { other->fill(src, 0); }), ErrorCode::InvalidArgument);

@@ -41,11 +41,13 @@ std::vector<CurveFrame> testFrames(int behindEvery) {
 }
 
 const std::vector<std::string> kProjectPorts = {
-    "left_pixel",  "left_jacobian_u",  "left_jacobian_v",  "left_tangent",  "left_normal",  "left_binormal",
-    "left_valid",  "right_pixel",      "right_jacobian_u", "right_jacobian_v", "right_tangent", "right_normal",
-    "right_binormal", "right_valid"};
+    "left_pixel",    "left_jacobian_u", "left_jacobian_v", "left_tangent",     "left_normal",
+    "left_binormal", "left_valid",      "right_pixel",     "right_jacobian_u", "right_jacobian_v",
+    "right_tangent", "right_normal",    "right_binormal",  "right_valid"};
 
-Eigen::Vector2d at2(const Image& im, int i) { return {im.data()[2 * i], im.data()[2 * i + 1]}; }
+Eigen::Vector2d at2(const Image& im, int i) {
+  return {im.data()[2 * i], im.data()[2 * i + 1]};
+}
 Eigen::Vector3d at3(const Image& im, int i) {
   return {im.data()[3 * i], im.data()[3 * i + 1], im.data()[3 * i + 2]};
 }
@@ -67,7 +69,8 @@ TEST(ProjectionBackends, ProjectMatchesHostReference) {
     for (int i = 0; i < kW * kH; ++i) {
       for (int v = 0; v < 2; ++v) {
         const std::string p = v == 0 ? "left_" : "right_";
-        const std::optional<FrameProjection> ref = tryProjectFrame(v == 0 ? leftView(rig) : rightView(rig), frames[i]);
+        const std::optional<FrameProjection> ref =
+            tryProjectFrame(v == 0 ? leftView(rig) : rightView(rig), frames[i]);
         const float valid = out.at(p + "valid").data()[i];
         ASSERT_EQ(valid, ref ? 1.0f : 0.0f) << toString(kind) << " sample " << i;
         if (!ref) {
@@ -92,8 +95,8 @@ TEST(ProjectionBackends, ProjectMatchesHostReference) {
     EXPECT_LE(worstPx, 1e-3) << toString(kind);
     EXPECT_LE(worstJ, 2e-6) << toString(kind);
     EXPECT_LE(worstBasis, 2e-6) << toString(kind);
-    std::printf("[ info ] %s project vs double: %.2e px, J %.2e rel, basis %.2e rel\n", toString(kind), worstPx,
-                worstJ, worstBasis);
+    std::printf("[ info ] %s project vs double: %.2e px, J %.2e rel, basis %.2e rel\n", toString(kind),
+                worstPx, worstJ, worstBasis);
     if (kind == BackendKind::Cpu) {
       cpuOut = out;
       continue;
@@ -137,7 +140,8 @@ TEST(ProjectionBackends, DeprojectMatchesHostReference) {
     int invalid = 0;
     for (int i = 0; i < kW * kH; ++i) {
       const float valid = out.at("deprojection_valid").data()[i];
-      const bool inFront = tryProjectFrame(leftView(rig), frames[i]) && tryProjectFrame(rightView(rig), frames[i]);
+      const bool inFront =
+          tryProjectFrame(leftView(rig), frames[i]) && tryProjectFrame(rightView(rig), frames[i]);
       ASSERT_EQ(valid, inFront ? 1.0f : 0.0f) << toString(kind) << " sample " << i;
       if (!inFront) {
         ++invalid;
@@ -156,8 +160,8 @@ TEST(ProjectionBackends, DeprojectMatchesHostReference) {
     }
     EXPECT_EQ(invalid, 14) << toString(kind);
     EXPECT_LE(worstRes, 1e-4) << toString(kind);
-    std::printf("[ info ] %s deproject vs double: %.2e rel (max cond %.1f), residual %.2e px\n", toString(kind),
-                worstRel, worstCond, worstRes);
+    std::printf("[ info ] %s deproject vs double: %.2e rel (max cond %.1f), residual %.2e px\n",
+                toString(kind), worstRel, worstCond, worstRes);
     if (kind == BackendKind::Cpu) {
       cpuOut = out;
       continue;
@@ -192,7 +196,8 @@ TEST(ProjectionBackends, RankDeficientDeprojectionIsFlagged) {
     std::string why;
     auto backend = makeBackend(kind, &why);
     ASSERT_TRUE(backend) << why;
-    const auto out = runStage(*backend, makeDeprojectStage(toProjectionParams(rig)), inputs, {"deprojection_valid"});
+    const auto out =
+        runStage(*backend, makeDeprojectStage(toProjectionParams(rig)), inputs, {"deprojection_valid"});
     const float* v = out.at("deprojection_valid").data();
     EXPECT_EQ(v[0], 0.0f) << toString(kind);
     EXPECT_EQ(v[1], 1.0f) << toString(kind);

@@ -35,7 +35,9 @@ void cvProject(const View& view, const Eigen::Vector3d& X, Eigen::Vector2d* uv, 
   }
 }
 
-Eigen::Vector2d pixelOf(const View& v, const Eigen::Vector3d& X) { return projectPixel(v, X); }
+Eigen::Vector2d pixelOf(const View& v, const Eigen::Vector3d& X) {
+  return projectPixel(v, X);
+}
 
 }  // namespace
 
@@ -85,7 +87,8 @@ TEST(ProjectionHost, JacobianAndBasisMatchFiniteDifferences) {
       const Eigen::Vector3d dirs[3] = {f.tangent, f.normal, f.binormal};
       const Eigen::Vector2d got[3] = {p.tangent, p.normal, p.binormal};
       for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector2d d = (pixelOf(view, f.point + h * dirs[k]) - pixelOf(view, f.point - h * dirs[k])) / (2 * h);
+        const Eigen::Vector2d d =
+            (pixelOf(view, f.point + h * dirs[k]) - pixelOf(view, f.point - h * dirs[k])) / (2 * h);
         worstBasis = std::max(worstBasis, (d - got[k]).norm() / p.jacobian.norm());
       }
     }

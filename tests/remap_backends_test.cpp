@@ -48,8 +48,8 @@ TEST(RemapBackends, AgreeWithCpuForEveryLayoutBorderAndChannelCount) {
             const Image src = remapTestImage(ch, 0.05, 3 + ch);
             const Image out = runRemap(*backend, src, m == 0 ? rect : leaving, p);
             // The two layouts must give the same image, so they share a key.
-            const std::string key = std::to_string(static_cast<int>(border)) + "/" + std::to_string(ch) + "/" +
-                                    std::to_string(m);
+            const std::string key =
+                std::to_string(static_cast<int>(border)) + "/" + std::to_string(ch) + "/" + std::to_string(m);
             auto it = reference.find(key);
             if (it == reference.end()) {
               ASSERT_EQ(kind, BackendKind::Cpu);
@@ -82,9 +82,9 @@ TEST(RemapBackends, ExactWhereBilinearIsExact) {
       map.at(x, y, 1) = uy(rng);
     }
   }
-  map.at(0, 0, 0) = -30.0f, map.at(0, 0, 1) = 20.5f;    // far left
-  map.at(1, 0, 0) = 60.25f, map.at(1, 0, 1) = 1e6f;     // far below
-  map.at(2, 0, 0) = -0.5f, map.at(2, 0, 1) = 10.0f;     // half a pixel out
+  map.at(0, 0, 0) = -30.0f, map.at(0, 0, 1) = 20.5f;  // far left
+  map.at(1, 0, 0) = 60.25f, map.at(1, 0, 1) = 1e6f;   // far below
+  map.at(2, 0, 0) = -0.5f, map.at(2, 0, 1) = 10.0f;   // half a pixel out
   for (BackendKind kind : availableBackends()) {
     std::string why;
     auto backend = makeBackend(kind, &why);
@@ -178,12 +178,14 @@ TEST(RemapBackends, BadInputIsRejected) {
   // Map construction.
   geometry::StereoRig unrectified = makeTestRig(false);
   EXPECT_THROW(geometry::rectificationMaps(unrectified), Error);
-  EXPECT_THROW(geometry::undistortRectifyMap(unrectified.left, Eigen::Matrix3d::Identity(), unrectified.left.K, 0, 10),
-               Error);
+  EXPECT_THROW(
+      geometry::undistortRectifyMap(unrectified.left, Eigen::Matrix3d::Identity(), unrectified.left.K, 0, 10),
+      Error);
   Eigen::Matrix3d singular = unrectified.left.K;
   singular(0, 0) = 0;
-  EXPECT_THROW(geometry::undistortRectifyMap(unrectified.left, Eigen::Matrix3d::Identity(), singular, 64, 48), Error);
-  EXPECT_THROW(geometry::undistortRectifyMap(unrectified.left, 2.0 * Eigen::Matrix3d::Identity(), unrectified.left.K,
-                                             64, 48),
+  EXPECT_THROW(geometry::undistortRectifyMap(unrectified.left, Eigen::Matrix3d::Identity(), singular, 64, 48),
+               Error);
+  EXPECT_THROW(geometry::undistortRectifyMap(unrectified.left, 2.0 * Eigen::Matrix3d::Identity(),
+                                             unrectified.left.K, 64, 48),
                Error);
 }

@@ -30,8 +30,8 @@ inline geometry::StereoRig smallRectifiedRig() {
   }
   cv::eigen2cv(rig.rightFromLeft.R, R);
   cv::eigen2cv(rig.rightFromLeft.t, T);
-  cv::stereoRectify(K1, D1, K2, D2, cv::Size(kRemapW, kRemapH), R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY,
-                    0);
+  cv::stereoRectify(K1, D1, K2, D2, cv::Size(kRemapW, kRemapH), R, T, R1, R2, P1, P2, Q,
+                    cv::CALIB_ZERO_DISPARITY, 0);
   cv::cv2eigen(R1, rig.R1);
   cv::cv2eigen(R2, rig.R2);
   cv::cv2eigen(P1, rig.P1);
@@ -49,8 +49,8 @@ inline Image remapTestImage(int channels, double noise = 0.0, unsigned seed = 1)
   for (int y = 0; y < kRemapH; ++y) {
     for (int x = 0; x < kRemapW; ++x) {
       for (int c = 0; c < channels; ++c) {
-        const double v = 0.5 + 0.25 * std::sin(0.11 * x + 0.05 * y + c) + 0.15 * std::cos(0.07 * y - 0.03 * x) +
-                         noise * u(rng);
+        const double v = 0.5 + 0.25 * std::sin(0.11 * x + 0.05 * y + c) +
+                         0.15 * std::cos(0.07 * y - 0.03 * x) + noise * u(rng);
         img.at(x, y, c) = static_cast<float>(std::clamp(v, 0.05, 0.95));
       }
     }

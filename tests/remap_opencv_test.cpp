@@ -23,7 +23,8 @@ cv::Mat toMat(const Image& img) {
 Image cvRemap(const Image& src, const Image& map, RemapBorder border, float value) {
   cv::Mat out;
   cv::remap(toMat(src), out, toMat(map), cv::noArray(), cv::INTER_LINEAR,
-            border == RemapBorder::Constant ? cv::BORDER_CONSTANT : cv::BORDER_REPLICATE, cv::Scalar::all(value));
+            border == RemapBorder::Constant ? cv::BORDER_CONSTANT : cv::BORDER_REPLICATE,
+            cv::Scalar::all(value));
   Image r(src.width(), src.height(), src.channels());
   std::memcpy(r.data(), out.data, r.bytes());
   return r;
@@ -96,8 +97,8 @@ TEST(RemapOpenCV, RectificationMatchesCvRemapAwayFromBorders) {
       }
       EXPECT_GT(compared, kRemapW * kRemapH / 2);
       EXPECT_LE(worst, tol) << toString(kind);
-      std::printf("[ info ] %s rectification vs cv::remap: %.2e (bound %.2e, %d px)\n", toString(kind), worst, tol,
-                  compared);
+      std::printf("[ info ] %s rectification vs cv::remap: %.2e (bound %.2e, %d px)\n", toString(kind), worst,
+                  tol, compared);
     }
   }
 }
@@ -127,8 +128,9 @@ TEST(RemapOpenCV, RectificationMapsFollowTheCameraModel) {
   const Image u = geometry::undistortMap(rig.left);
   EXPECT_EQ(u.width(), kRemapW);
   const int px = static_cast<int>(rig.left.K(0, 2)), py = static_cast<int>(rig.left.K(1, 2));
-  const Eigen::Vector2d want = geometry::normalizedToPixel(
-      rig.left, Eigen::Vector2d((px - rig.left.K(0, 2)) / rig.left.K(0, 0), (py - rig.left.K(1, 2)) / rig.left.K(1, 1)));
+  const Eigen::Vector2d want =
+      geometry::normalizedToPixel(rig.left, Eigen::Vector2d((px - rig.left.K(0, 2)) / rig.left.K(0, 0),
+                                                            (py - rig.left.K(1, 2)) / rig.left.K(1, 1)));
   EXPECT_NEAR(u.at(px, py, 0), want.x(), 1e-3);
   EXPECT_NEAR(u.at(px, py, 1), want.y(), 1e-3);
 }

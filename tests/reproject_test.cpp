@@ -40,7 +40,8 @@ TEST(Reproject, MatchesCvReprojectImageTo3D) {
     std::string why;
     auto backend = makeBackend(kind, &why);
     ASSERT_TRUE(backend) << why;
-    const auto out = runStage(*backend, makeReprojectStage(params), {{"disparity", disp}}, {"xyz", "xyz_valid"});
+    const auto out =
+        runStage(*backend, makeReprojectStage(params), {{"disparity", disp}}, {"xyz", "xyz_valid"});
     const Image& xyz = out.at("xyz");
     const Image& valid = out.at("xyz_valid");
     double worst = 0;
@@ -96,7 +97,8 @@ TEST(Reproject, RecoversKnownPointsOfARectifiedRig) {
     std::string why;
     auto backend = makeBackend(kind, &why);
     ASSERT_TRUE(backend) << why;
-    const auto out = runStage(*backend, makeReprojectStage(params), {{"disparity", disp}}, {"xyz", "xyz_valid"});
+    const auto out =
+        runStage(*backend, makeReprojectStage(params), {{"disparity", disp}}, {"xyz", "xyz_valid"});
     double worst = 0;
     for (const auto& [i, X] : truth) {
       ASSERT_EQ(out.at("xyz_valid").data()[i], 1.0f);

@@ -3,6 +3,8 @@
 // extrinsics; rejected pairs are reported; too few or degenerate views fail.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cstdlib>
@@ -14,8 +16,6 @@
 #include <random>
 #include <sstream>
 #include <tuple>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "strand/error.hpp"
 #include "strand_host/geometry/camera_model.hpp"
@@ -41,8 +41,9 @@ StereoRig truthRig() {
   rig.left.width = rig.right.width = 640;
   rig.left.height = rig.right.height = 480;
   // Right camera 100 mm to the right, turned 4 degrees inwards.
-  rig.rightFromLeft = lookAt(Eigen::Vector3d(100, 2, -3), Eigen::Vector3d(100 - 700 * std::tan(4 * kDeg), 2, 700),
-                             Eigen::Vector3d(0.01, 1, 0));
+  rig.rightFromLeft =
+      lookAt(Eigen::Vector3d(100, 2, -3), Eigen::Vector3d(100 - 700 * std::tan(4 * kDeg), 2, 700),
+             Eigen::Vector3d(0.01, 1, 0));
   updateEpipolar(rig);
   return rig;
 }
@@ -58,15 +59,17 @@ PatternSpec board() {
 // Views of the board tilted in turn about x and y, with in-plane turns,
 // spread over the field of view (the corners constrain the distortion).
 std::vector<Pose> boardPoses() {
-  const double v[][6] = {{50, 0, 520, 0, 0, 0},       {-20, -60, 470, 25, 0, 5},  {120, -60, 470, -25, 10, -5},
-                         {-20, 60, 470, 10, 28, 8},   {120, 60, 470, -10, -28, -8}, {50, -70, 500, 22, 22, 0},
-                         {50, 70, 500, -22, -18, 12}, {-30, 0, 480, 15, -25, -10},  {130, 0, 480, -15, 25, 10},
-                         {50, 0, 430, 30, 0, 15}};
+  const double v[][6] = {{50, 0, 520, 0, 0, 0},        {-20, -60, 470, 25, 0, 5},
+                         {120, -60, 470, -25, 10, -5}, {-20, 60, 470, 10, 28, 8},
+                         {120, 60, 470, -10, -28, -8}, {50, -70, 500, 22, 22, 0},
+                         {50, 70, 500, -22, -18, 12},  {-30, 0, 480, 15, -25, -10},
+                         {130, 0, 480, -15, 25, 10},   {50, 0, 430, 30, 0, 15}};
   std::vector<Pose> out;
   for (const auto& t : v) {
     Pose p;
     p.R = (Eigen::AngleAxisd(t[3] * kDeg, Eigen::Vector3d::UnitX()) *
-           Eigen::AngleAxisd(t[4] * kDeg, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(t[5] * kDeg, Eigen::Vector3d::UnitZ()))
+           Eigen::AngleAxisd(t[4] * kDeg, Eigen::Vector3d::UnitY()) *
+           Eigen::AngleAxisd(t[5] * kDeg, Eigen::Vector3d::UnitZ()))
               .toRotationMatrix();
     p.t = Eigen::Vector3d(t[0], t[1], t[2]) - p.R * Eigen::Vector3d(4 * 25, 2.5 * 25, 0);
     out.push_back(p);
@@ -97,8 +100,10 @@ const Images& images() {
     const StereoRig rig = truthRig();
     const auto poses = boardPoses();
     for (std::size_t i = 0; i < poses.size(); ++i) {
-      im.left.push_back(noisy(renderTarget({640, 480}, leftView(rig), board(), poses[i], 2), 10 + unsigned(i)));
-      im.right.push_back(noisy(renderTarget({640, 480}, rightView(rig), board(), poses[i], 2), 50 + unsigned(i)));
+      im.left.push_back(
+          noisy(renderTarget({640, 480}, leftView(rig), board(), poses[i], 2), 10 + unsigned(i)));
+      im.right.push_back(
+          noisy(renderTarget({640, 480}, rightView(rig), board(), poses[i], 2), 50 + unsigned(i)));
       im.names.push_back("view" + std::to_string(i));
     }
     return im;
@@ -112,9 +117,11 @@ double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 
 // stdDev: (fx, fy, cx, cy) standard deviations reported by the calibration
 // for each camera; errors must lie within 4 of them (plus a floor).
-void expectNearTruth(const StereoRig& got, const std::array<double, 4>& sdL, const std::array<double, 4>& sdR) {
+void expectNearTruth(const StereoRig& got, const std::array<double, 4>& sdL,
+                     const std::array<double, 4>& sdR) {
   const StereoRig truth = truthRig();
-  for (const auto& [g, t, sd] : {std::tuple{&got.left, &truth.left, &sdL}, std::tuple{&got.right, &truth.right, &sdR}}) {
+  for (const auto& [g, t, sd] :
+       {std::tuple{&got.left, &truth.left, &sdL}, std::tuple{&got.right, &truth.right, &sdR}}) {
     EXPECT_NEAR(g->K(0, 0), t->K(0, 0), 4 * (*sd)[0] + 0.5);
     EXPECT_NEAR(g->K(1, 1), t->K(1, 1), 4 * (*sd)[1] + 0.5);
     EXPECT_NEAR(g->K(0, 2), t->K(0, 2), 4 * (*sd)[2] + 0.5);
@@ -139,7 +146,10 @@ void expectNearTruth(const StereoRig& got, const std::array<double, 4>& sdL, con
   // The relative rotation is as good as the principal points (1 px ~ 0.1 deg).
   EXPECT_LT(rotationAngleDeg(got.rightFromLeft.R, truth.rightFromLeft.R), 0.3);
   EXPECT_NEAR(got.rightFromLeft.t.norm() / truth.rightFromLeft.t.norm(), 1.0, 0.01);
-  EXPECT_LT(std::acos(std::min(1.0, got.rightFromLeft.t.normalized().dot(truth.rightFromLeft.t.normalized()))) / kDeg, 0.5);
+  EXPECT_LT(
+      std::acos(std::min(1.0, got.rightFromLeft.t.normalized().dot(truth.rightFromLeft.t.normalized()))) /
+          kDeg,
+      0.5);
 }
 
 using test::CliRun;
@@ -168,7 +178,8 @@ class StereoCalibrateCli : public ::testing::Test {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.out << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos) << "error should mention '" << mention << "': " << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos)
+        << "error should mention '" << mention << "': " << r.err;
   }
   std::string binary_;
   fs::path dir_;
@@ -181,7 +192,8 @@ void expectDetectionsMatchProjections() {
   const auto poses = boardPoses();
   double worstRms = 0, worstBias = 0;
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    for (const auto& [img, view] : {std::pair{&images().left[i], leftView(t)}, std::pair{&images().right[i], rightView(t)}}) {
+    for (const auto& [img, view] :
+         {std::pair{&images().left[i], leftView(t)}, std::pair{&images().right[i], rightView(t)}}) {
       std::vector<Eigen::Vector2d> found;
       std::string why;
       ASSERT_TRUE(detectPattern(*img, board(), &found, &why)) << why;
@@ -197,8 +209,8 @@ void expectDetectionsMatchProjections() {
       worstBias = std::max(worstBias, bias.norm() / double(pts.size()));
     }
   }
-  std::printf("corner detection on rendered boards: worst per-view RMS %.3f px, worst mean offset %.3f px\n", worstRms,
-              worstBias);
+  std::printf("corner detection on rendered boards: worst per-view RMS %.3f px, worst mean offset %.3f px\n",
+              worstRms, worstBias);
   EXPECT_LT(worstRms, 0.3);
   EXPECT_LT(worstBias, 0.05);
 }
@@ -210,12 +222,13 @@ TEST(StereoCalibrate, RecoversTheRigFromRenderedChessboards) {
   expectDetectionsMatchProjections();
   const StereoCalibrationResult res = calibrateStereo(im.left, im.right, im.names, im.names, board());
   const StereoRig truth = truthRig();
-  std::printf("stereo calibration: %d views, overall RMS %.4f px; fx %.2f/%.2f (truth 610/595), cx,cy %.2f,%.2f / "
-              "%.2f,%.2f (truth 322,236 / 315,244); R error %.3f deg; |T| %.3f mm (truth %.3f)\n",
-              res.usedViews, res.rms, res.rig.left.K(0, 0), res.rig.right.K(0, 0), res.rig.left.K(0, 2),
-              res.rig.left.K(1, 2), res.rig.right.K(0, 2), res.rig.right.K(1, 2),
-              rotationAngleDeg(res.rig.rightFromLeft.R, truth.rightFromLeft.R), res.rig.rightFromLeft.t.norm(),
-              truth.rightFromLeft.t.norm());
+  std::printf(
+      "stereo calibration: %d views, overall RMS %.4f px; fx %.2f/%.2f (truth 610/595), cx,cy %.2f,%.2f / "
+      "%.2f,%.2f (truth 322,236 / 315,244); R error %.3f deg; |T| %.3f mm (truth %.3f)\n",
+      res.usedViews, res.rms, res.rig.left.K(0, 0), res.rig.right.K(0, 0), res.rig.left.K(0, 2),
+      res.rig.left.K(1, 2), res.rig.right.K(0, 2), res.rig.right.K(1, 2),
+      rotationAngleDeg(res.rig.rightFromLeft.R, truth.rightFromLeft.R), res.rig.rightFromLeft.t.norm(),
+      truth.rightFromLeft.t.norm());
   EXPECT_EQ(res.usedViews, static_cast<int>(im.left.size()));
   EXPECT_LT(res.rms, 0.3);
   for (const auto& v : res.views) {
@@ -238,7 +251,8 @@ TEST(StereoCalibrate, TooFewDetectionsAndDegenerateViewsAreErrors) {
   const Images& im = images();
   const cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(128));
   // Two usable pairs and two blank ones.
-  std::vector<cv::Mat> l{im.left[0], im.left[1], blank, im.left[2]}, r{im.right[0], im.right[1], im.right[2], blank};
+  std::vector<cv::Mat> l{im.left[0], im.left[1], blank, im.left[2]},
+      r{im.right[0], im.right[1], im.right[2], blank};
   std::vector<std::string> names{"a", "b", "c", "d"};
   try {
     calibrateStereo(l, r, names, names, board());

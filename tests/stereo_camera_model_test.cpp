@@ -36,7 +36,8 @@ StereoRig randomRig(std::mt19937& rng, bool distorted) {
   rig.left = randomCamera(rng, distorted);
   rig.right = randomCamera(rng, distorted);
   const Eigen::Vector3d centre(b(rng), 10 * u(rng), 10 * u(rng));
-  const Pose p = lookAt(centre, Eigen::Vector3d(20 * u(rng), 20 * u(rng), 800), Eigen::Vector3d(0.05 * u(rng), 1, 0));
+  const Pose p =
+      lookAt(centre, Eigen::Vector3d(20 * u(rng), 20 * u(rng), 800), Eigen::Vector3d(0.05 * u(rng), 1, 0));
   rig.rightFromLeft = p;
   updateEpipolar(rig);
   return rig;
@@ -160,7 +161,8 @@ TEST(StereoCameraModel, NoiseFreeRoundTripsWithinMicroPixel) {
     const Eigen::Vector2d back = projectPixel(rightView(rig), viewCentre(rightView(rig)) + 1000 * ray);
     worstPx = std::max(worstPx, (back - r).norm());
   }
-  std::printf("noise-free round trip: worst reprojection %.3g px, worst relative 3-D error %.3g\n", worstPx, worstRel);
+  std::printf("noise-free round trip: worst reprojection %.3g px, worst relative 3-D error %.3g\n", worstPx,
+              worstRel);
   EXPECT_LE(worstPx, 1e-6);
   EXPECT_LE(worstRel, 1e-9);
 }

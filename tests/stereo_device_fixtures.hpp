@@ -31,10 +31,10 @@ inline geometry::StereoRig makeTestRig(bool rectify = true) {
   rig.right.distortion = {-0.18, 0.05, -0.0009, 0.0011, 0.004};
   rig.right.width = 640;
   rig.right.height = 480;
-  rig.rightFromLeft.R = (Eigen::AngleAxisd(-0.06, Eigen::Vector3d::UnitY()) *
-                         Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()) *
-                         Eigen::AngleAxisd(0.005, Eigen::Vector3d::UnitZ()))
-                            .toRotationMatrix();
+  rig.rightFromLeft.R =
+      (Eigen::AngleAxisd(-0.06, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.005, Eigen::Vector3d::UnitZ()))
+          .toRotationMatrix();
   rig.rightFromLeft.t = Eigen::Vector3d(-60.0, 0.4, 1.2);
   if (!rectify) return rig;
   cv::Mat K1, D1(1, 5, CV_64F), K2, D2(1, 5, CV_64F), R, T, R1, R2, P1, P2, Q;

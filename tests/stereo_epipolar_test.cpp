@@ -3,10 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 #include <cmath>
 #include <iomanip>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <random>
 
 #include "strand/error.hpp"
@@ -41,7 +41,8 @@ StereoRig randomRig(std::mt19937& rng, double verge) {
 // xl + s m (m across the direction to the epipole), s sampled finely over a
 // range that must hold the optimum, then golden-section refined. An
 // independent check of optimality, well conditioned even for far epipoles.
-double bruteForceCost(const Eigen::Matrix3d& F, const Eigen::Vector2d& xl, const Eigen::Vector2d& xr, double range) {
+double bruteForceCost(const Eigen::Matrix3d& F, const Eigen::Vector2d& xl, const Eigen::Vector2d& xr,
+                      double range) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullV);
   const Eigen::Vector3d e = svd.matrixV().col(2);
   // Direction from xl towards the epipole (finite or not).
@@ -68,7 +69,10 @@ double bruteForceCost(const Eigen::Matrix3d& F, const Eigen::Vector2d& xl, const
   double lo = bestS - 2 * range / n, hi = bestS + 2 * range / n;
   for (int it = 0; it < 100; ++it) {
     const double m1 = lo + (hi - lo) * 0.381966, m2 = hi - (hi - lo) * 0.381966;
-    if (cost(m1) < cost(m2)) hi = m2; else lo = m1;
+    if (cost(m1) < cost(m2))
+      hi = m2;
+    else
+      lo = m1;
   }
   return std::min(best, cost(0.5 * (lo + hi)));
 }
@@ -89,7 +93,8 @@ TEST(StereoEpipolar, AgreesWithCvCorrectMatchesOnRandomCases) {
       const Eigen::Vector3d X(xy(rng), xy(rng), z(rng));
       const double s = (i % 5) * 1.5;  // 0 .. 6 px of noise
       const Eigen::Vector2d pl = projectPixel(leftView(rig), X) + s * Eigen::Vector2d(noise(rng), noise(rng));
-      const Eigen::Vector2d pr = projectPixel(rightView(rig), X) + s * Eigen::Vector2d(noise(rng), noise(rng));
+      const Eigen::Vector2d pr =
+          projectPixel(rightView(rig), X) + s * Eigen::Vector2d(noise(rng), noise(rng));
       el.push_back(pl);
       er.push_back(pr);
       l.emplace_back(pl.x(), pl.y());
@@ -101,7 +106,8 @@ TEST(StereoEpipolar, AgreesWithCvCorrectMatchesOnRandomCases) {
     cv::correctMatches(F, cv::Mat(l).reshape(2, 1), cv::Mat(rr).reshape(2, 1), nl, nr);
     const auto ours = correctMatches(rig.F, el, er);
     for (std::size_t i = 0; i < ours.size(); ++i) {
-      const cv::Vec2d cl = nl.at<cv::Vec2d>(0, static_cast<int>(i)), cr = nr.at<cv::Vec2d>(0, static_cast<int>(i));
+      const cv::Vec2d cl = nl.at<cv::Vec2d>(0, static_cast<int>(i)),
+                      cr = nr.at<cv::Vec2d>(0, static_cast<int>(i));
       const double diff = std::max((ours[i].left - Eigen::Vector2d(cl[0], cl[1])).norm(),
                                    (ours[i].right - Eigen::Vector2d(cr[0], cr[1])).norm());
       worst = std::max(worst, diff);
@@ -115,8 +121,10 @@ TEST(StereoEpipolar, AgreesWithCvCorrectMatchesOnRandomCases) {
       if (ours[i].squaredError < cvCost) ++lower;
     }
   }
-  std::printf("Hartley-Sturm vs cv::correctMatches: %d pairs, %d within 1e-6 px, worst difference %.3g px, "
-              "ours lower-cost in %d\n", cases, within, worst, lower);
+  std::printf(
+      "Hartley-Sturm vs cv::correctMatches: %d pairs, %d within 1e-6 px, worst difference %.3g px, "
+      "ours lower-cost in %d\n",
+      cases, within, worst, lower);
   EXPECT_LT(worst, 1e-4);
   EXPECT_GE(within, cases * 95 / 100);
 }
@@ -141,7 +149,8 @@ TEST(StereoEpipolar, CorrectedPairIsOnEpipolarLinesAndOptimal) {
       // No pair of corresponding epipolar lines is closer.
       const double brute = bruteForceCost(rig.F, pl, pr, 40.0);
       // Equal to the rounding of the brute-force evaluation (far epipoles).
-      EXPECT_LE(m.squaredError, brute * (1 + 1e-7) + 1e-12) << std::setprecision(15) << m.squaredError << " " << brute;
+      EXPECT_LE(m.squaredError, brute * (1 + 1e-7) + 1e-12)
+          << std::setprecision(15) << m.squaredError << " " << brute;
       EXPECT_GE(m.squaredError, brute * (1 - 1e-7) - 1e-12);
       // Sampson's first-order value is close at this noise.
       const double sampson = sampsonError(rig.F, pl, pr);

@@ -2,12 +2,12 @@
 // malformed or incomplete file failing with Error(Io) naming the field.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <sstream>
-#include <unistd.h>
 
 #include "strand/error.hpp"
 #include "strand_host/geometry/camera_model.hpp"
@@ -23,9 +23,8 @@ namespace {
 class StereoRigIo : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("strand_rigio_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("strand_rigio_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     rig_.left.K << 812.5, 0.25, 321.75, 0, 810.125, 243.5, 0, 0, 1;
     rig_.left.distortion = {-0.1234567890123, 0.0456, 0.00123, -0.00045, 0.0012};
@@ -127,8 +126,8 @@ TEST_F(StereoRigIo, UsesOpenCvStereoNames) {
 TEST_F(StereoRigIo, EveryMissingFieldIsNamed) {
   writeRig(path("rig.yml"), rig_);
   const std::string full = slurp(path("rig.yml"));
-  for (const char* name :
-       {"image_width", "image_height", "K1", "D1", "K2", "D2", "R", "T", "E", "F", "R1", "R2", "P1", "P2", "Q"}) {
+  for (const char* name : {"image_width", "image_height", "K1", "D1", "K2", "D2", "R", "T", "E", "F", "R1",
+                           "R2", "P1", "P2", "Q"}) {
     const std::string p = write(std::string("no_") + name + ".yml", withoutField(full, name));
     expectIo([](const std::string& f) { readRig(f); }, p, std::string("'") + name + "'");
   }
@@ -139,10 +138,12 @@ TEST_F(StereoRigIo, BadShapesValuesAndSyntaxAreErrors) {
   const std::string full = slurp(path("rig.yml"));
   auto readR = [](const std::string& f) { readRig(f); };
   // A 2x2 K1.
-  std::string bad = withoutField(full, "K1") + "K1: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 1., 0., 0., 1. ]\n";
+  std::string bad = withoutField(full, "K1") +
+                    "K1: !!opencv-matrix\n   rows: 2\n   cols: 2\n   dt: d\n   data: [ 1., 0., 0., 1. ]\n";
   expectIo(readR, write("k2x2.yml", bad), "'K1': expected 3x3, got 2x2");
   // A non-finite T.
-  bad = withoutField(full, "T") + "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ .nan, 0., 0. ]\n";
+  bad = withoutField(full, "T") +
+        "T: !!opencv-matrix\n   rows: 3\n   cols: 1\n   dt: d\n   data: [ .nan, 0., 0. ]\n";
   expectIo(readR, write("tnan.yml", bad), "'T': contains a non-finite value");
   // A scalar where a matrix belongs.
   expectIo(readR, write("rscalar.yml", withoutField(full, "R") + "R: 3\n"), "'R': not a matrix");
@@ -161,8 +162,9 @@ TEST_F(StereoRigIo, BadShapesValuesAndSyntaxAreErrors) {
   writeRig(path("zerot.yml"), zeroT);
   expectIo(readR, path("zerot.yml"), "zero baseline");
   // Unsupported distortion terms.
-  bad = withoutField(full, "D1") +
-        "D1: !!opencv-matrix\n   rows: 1\n   cols: 8\n   dt: d\n   data: [ 0., 0., 0., 0., 0., 0.5, 0., 0. ]\n";
+  bad =
+      withoutField(full, "D1") +
+      "D1: !!opencv-matrix\n   rows: 1\n   cols: 8\n   dt: d\n   data: [ 0., 0., 0., 0., 0., 0.5, 0., 0. ]\n";
   expectIo(readR, write("rational.yml", bad), "only k1, k2, p1, p2, k3");
   // Malformed syntax, an empty file, not a map, a missing file.
   expectIo(readR, write("garbage.yml", "%YAML:1.0\nK1: [ 1, 2\n  : : ::\n"), "malformed calibration file");
@@ -195,8 +197,10 @@ TEST_F(StereoRigIo, CameraFilesInThreeSpellings) {
   EXPECT_EQ(a.width, 640);
   // OpenCV's calibration sample spelling.
   const std::string sample =
-      "%YAML:1.0\nimage_width: 1920\nimage_height: 1080\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
-      "   dt: d\n   data: [ 8530., 0., 960., 0., 8530., 540., 0., 0., 1. ]\ndistortion_coefficients: !!opencv-matrix\n"
+      "%YAML:1.0\nimage_width: 1920\nimage_height: 1080\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   "
+      "cols: 3\n"
+      "   dt: d\n   data: [ 8530., 0., 960., 0., 8530., 540., 0., 0., 1. ]\ndistortion_coefficients: "
+      "!!opencv-matrix\n"
       "   rows: 5\n   cols: 1\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n";
   const Intrinsics b = readCamera(write("sample.yml", sample));
   EXPECT_EQ(b.K(0, 0), 8530);
@@ -205,7 +209,8 @@ TEST_F(StereoRigIo, CameraFilesInThreeSpellings) {
   writeRig(path("rig.yml"), rig_);
   EXPECT_LT((readCamera(path("rig.yml")).K - rig_.left.K).norm(), 1e-12);
   // Incomplete.
-  expectIo([](const std::string& f) { readCamera(f); }, write("nok.yml", "%YAML:1.0\nimage_width: 640\n"), "'K'");
+  expectIo([](const std::string& f) { readCamera(f); }, write("nok.yml", "%YAML:1.0\nimage_width: 640\n"),
+           "'K'");
   expectIo([](const std::string& f) { readCamera(f); },
            write("nod.yml", withoutField(slurp(path("cam.yml")), "D")), "'D'");
 }

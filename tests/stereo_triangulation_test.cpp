@@ -29,7 +29,8 @@ StereoRig randomRig(std::mt19937& rng) {
     c->height = 480;
   }
   const Eigen::Vector3d centre(150 + 50 * u(rng), 20 * u(rng), 20 * u(rng));
-  rig.rightFromLeft = lookAt(centre, Eigen::Vector3d(centre.x() * 0.5, 20 * u(rng), 800), Eigen::Vector3d(0.03 * u(rng), 1, 0));
+  rig.rightFromLeft = lookAt(centre, Eigen::Vector3d(centre.x() * 0.5, 20 * u(rng), 800),
+                             Eigen::Vector3d(0.03 * u(rng), 1, 0));
   updateEpipolar(rig);
   return rig;
 }
@@ -59,9 +60,11 @@ TEST(StereoTriangulation, DltAgreesWithCvTriangulatePoints) {
     cv::eigen2cv(P2, cP2);
     cv::triangulatePoints(cP1, cP2, a, b, X4);
     for (int i = 0; i < X4.cols; ++i) {
-      const Eigen::Vector3d cvX(X4.at<double>(0, i) / X4.at<double>(3, i), X4.at<double>(1, i) / X4.at<double>(3, i),
+      const Eigen::Vector3d cvX(X4.at<double>(0, i) / X4.at<double>(3, i),
+                                X4.at<double>(1, i) / X4.at<double>(3, i),
                                 X4.at<double>(2, i) / X4.at<double>(3, i));
-      const Eigen::Vector3d ours = triangulateDlt({P1, P2}, {ea[static_cast<std::size_t>(i)], eb[static_cast<std::size_t>(i)]});
+      const Eigen::Vector3d ours =
+          triangulateDlt({P1, P2}, {ea[static_cast<std::size_t>(i)], eb[static_cast<std::size_t>(i)]});
       worst = std::max(worst, (ours - cvX).norm() / cvX.norm());
     }
   }
@@ -85,8 +88,8 @@ TEST(StereoTriangulation, RefinedPointIsTheTwoViewOptimum) {
       const TriangulatedPoint t = triangulate(rig, l, rr);
       EXPECT_TRUE(t.converged);
       const CorrectedMatch m = correctMatch(rig.F, l, rr);
-      const Eigen::Vector3d opt =
-          triangulateDlt({projectionMatrix(leftView(rig)), projectionMatrix(rightView(rig))}, {m.left, m.right});
+      const Eigen::Vector3d opt = triangulateDlt(
+          {projectionMatrix(leftView(rig)), projectionMatrix(rightView(rig))}, {m.left, m.right});
       worst = std::max(worst, (t.X - opt).norm() / opt.norm());
       // The refined cost is the corrected pair's squared distance.
       EXPECT_NEAR(t.rmsReprojection * t.rmsReprojection * 4, m.squaredError, 1e-6 * (1 + m.squaredError));
@@ -110,7 +113,8 @@ TEST(StereoTriangulation, ErrorMatchesFirstOrderCovariance) {
   const StereoRig rig = randomRig(rng);
   View third = rightView(rig);
   third.pose = lookAt(Eigen::Vector3d(60, -150, 50), Eigen::Vector3d(0, 0, 800));
-  const std::vector<std::vector<View>> setups{{leftView(rig), rightView(rig)}, {leftView(rig), rightView(rig), third}};
+  const std::vector<std::vector<View>> setups{{leftView(rig), rightView(rig)},
+                                              {leftView(rig), rightView(rig), third}};
   const Eigen::Vector3d X(30, -40, 800);
   const int samples = 3000;
   for (std::size_t s = 0; s < setups.size(); ++s) {
@@ -130,9 +134,11 @@ TEST(StereoTriangulation, ErrorMatchesFirstOrderCovariance) {
         maha += e.dot(info * e);
       }
       const double rms = std::sqrt(sq / samples), predicted = std::sqrt(cov.trace());
-      std::printf("%zu views, sigma %.1f px: RMS 3-D error %.4f mm, first-order prediction %.4f mm, mean Mahalanobis^2 "
-                  "%.3f (expect 3)\n",
-                  views.size(), sigma, rms, predicted, maha / samples);
+      std::printf(
+          "%zu views, sigma %.1f px: RMS 3-D error %.4f mm, first-order prediction %.4f mm, mean "
+          "Mahalanobis^2 "
+          "%.3f (expect 3)\n",
+          views.size(), sigma, rms, predicted, maha / samples);
       // 3000 samples: the RMS is known to ~1.5 %, the Mahalanobis mean to ~3 %.
       EXPECT_NEAR(rms / predicted, 1.0, 0.06) << "sigma " << sigma;
       EXPECT_NEAR(maha / samples, 3.0, 0.25) << "sigma " << sigma;
@@ -156,7 +162,8 @@ TEST(StereoTriangulation, ParallelRaysAreDegenerate) {
   }
   // The DLT on its own reports the point at infinity.
   try {
-    triangulateDlt({projectionMatrix(leftView(rig)), projectionMatrix(rightView(rig))}, {{300, 200}, {300, 200}});
+    triangulateDlt({projectionMatrix(leftView(rig)), projectionMatrix(rightView(rig))},
+                   {{300, 200}, {300, 200}});
     FAIL() << "expected an error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("infinity"), std::string::npos) << e.what();
@@ -164,7 +171,8 @@ TEST(StereoTriangulation, ParallelRaysAreDegenerate) {
   // Coincident centres.
   std::vector<View> same{leftView(rig), leftView(rig)};
   EXPECT_THROW(triangulate(same, {{300, 200}, {310, 200}}), Error);
-  EXPECT_THROW(triangulationCovariance({leftView(rig), leftView(rig)}, Eigen::Vector3d(0, 0, 500), 1.0), Error);
+  EXPECT_THROW(triangulationCovariance({leftView(rig), leftView(rig)}, Eigen::Vector3d(0, 0, 500), 1.0),
+               Error);
 }
 
 TEST(StereoTriangulation, PointBehindACameraIsAnError) {

@@ -66,7 +66,8 @@ TEST_F(VulkanBackendTest, EnumerateReportsDevice) {
   EXPECT_EQ(created.index, d.index);
   EXPECT_EQ(backend_->kind(), BackendKind::Vulkan);
   std::printf("vulkan device #%d: %s | %s | %s | subgroup %u | fp16 %d fp64 %d floatAtomics %d\n", d.index,
-              d.name.c_str(), d.driver.c_str(), d.api.c_str(), d.subgroupSize, d.fp16, d.fp64, d.floatAtomics);
+              d.name.c_str(), d.driver.c_str(), d.api.c_str(), d.subgroupSize, d.fp16, d.fp64,
+              d.floatAtomics);
 }
 
 TEST_F(VulkanBackendTest, CreateBadIndexThrowsBackendUnavailable) {

@@ -7,20 +7,28 @@ namespace strand {
 
 const char* toString(BackendKind kind) {
   switch (kind) {
-    case BackendKind::Cpu: return "cpu";
-    case BackendKind::Vulkan: return "vulkan";
-    case BackendKind::OpenCL: return "opencl";
+    case BackendKind::Cpu:
+      return "cpu";
+    case BackendKind::Vulkan:
+      return "vulkan";
+    case BackendKind::OpenCL:
+      return "opencl";
   }
   return "?";
 }
 
 const char* toString(DeviceType type) {
   switch (type) {
-    case DeviceType::DiscreteGpu: return "discrete-gpu";
-    case DeviceType::IntegratedGpu: return "integrated-gpu";
-    case DeviceType::VirtualGpu: return "virtual-gpu";
-    case DeviceType::Cpu: return "cpu";
-    case DeviceType::Other: return "other";
+    case DeviceType::DiscreteGpu:
+      return "discrete-gpu";
+    case DeviceType::IntegratedGpu:
+      return "integrated-gpu";
+    case DeviceType::VirtualGpu:
+      return "virtual-gpu";
+    case DeviceType::Cpu:
+      return "cpu";
+    case DeviceType::Other:
+      return "other";
   }
   return "?";
 }

@@ -10,9 +10,12 @@ namespace strand {
 
 std::vector<DeviceInfo> enumerateDevices(BackendKind kind, std::string* why) {
   switch (kind) {
-    case BackendKind::Cpu: return {cpu::deviceInfo()};
-    case BackendKind::Vulkan: return vulkan::enumerate(why);
-    case BackendKind::OpenCL: return opencl::enumerate(why);
+    case BackendKind::Cpu:
+      return {cpu::deviceInfo()};
+    case BackendKind::Vulkan:
+      return vulkan::enumerate(why);
+    case BackendKind::OpenCL:
+      return opencl::enumerate(why);
   }
   return {};
 }
@@ -29,8 +32,8 @@ std::vector<DeviceInfo> enumerateAllDevices() {
 std::string describeDevices(const std::vector<DeviceInfo>& devices) {
   std::ostringstream os;
   for (const auto& d : devices) {
-    os << "  " << toString(d.backend) << " #" << d.index << ": " << d.name << " ["
-       << toString(d.type) << "]\n";
+    os << "  " << toString(d.backend) << " #" << d.index << ": " << d.name << " [" << toString(d.type)
+       << "]\n";
   }
   return os.str();
 }
@@ -39,9 +42,12 @@ namespace {
 
 std::unique_ptr<Backend> createOn(const DeviceInfo& d) {
   switch (d.backend) {
-    case BackendKind::Cpu: return cpu::create();
-    case BackendKind::Vulkan: return vulkan::create(d.index);
-    case BackendKind::OpenCL: return opencl::create(d.index);
+    case BackendKind::Cpu:
+      return cpu::create();
+    case BackendKind::Vulkan:
+      return vulkan::create(d.index);
+    case BackendKind::OpenCL:
+      return opencl::create(d.index);
   }
   throw Error(ErrorCode::Internal, "createBackend", "unknown backend kind");
 }
@@ -54,9 +60,12 @@ bool matches(const DeviceInfo& d, const std::string& want) {
 
 int preference(DeviceType t) {
   switch (t) {
-    case DeviceType::DiscreteGpu: return 0;
-    case DeviceType::IntegratedGpu: return 1;
-    default: return 2;
+    case DeviceType::DiscreteGpu:
+      return 0;
+    case DeviceType::IntegratedGpu:
+      return 1;
+    default:
+      return 2;
   }
 }
 
@@ -76,17 +85,16 @@ std::unique_ptr<Backend> createStrict(const DeviceRequest& req) {
     }
     if (best) return createOn(*best);
     if (req.device.empty()) return cpu::create();
-    throw Error(ErrorCode::BackendUnavailable, "auto",
-                "no GPU device matches '" + req.device + "'; found:\n" +
-                    describeDevices(enumerateAllDevices()));
+    throw Error(
+        ErrorCode::BackendUnavailable, "auto",
+        "no GPU device matches '" + req.device + "'; found:\n" + describeDevices(enumerateAllDevices()));
   }
   const BackendKind kind = parseBackendKind(req.backend);
   std::string why;
   const auto devs = enumerateDevices(kind, &why);
   if (devs.empty()) {
     throw Error(ErrorCode::BackendUnavailable, req.backend,
-                "backend not available (" + why + "); found:\n" +
-                    describeDevices(enumerateAllDevices()));
+                "backend not available (" + why + "); found:\n" + describeDevices(enumerateAllDevices()));
   }
   for (const auto& d : devs) {
     if (matches(d, req.device)) return createOn(d);

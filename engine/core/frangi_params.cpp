@@ -24,8 +24,8 @@ void FrangiParams::validate(int width, int height) const {
       const int r = radiusFor(s);
       require(2 * r + 1 <= std::min(width, height), ErrorCode::InvalidArgument, ctx,
               "sigma " + std::to_string(s) + " needs a " + std::to_string(2 * r + 1) +
-                  "-pixel kernel, larger than the " + std::to_string(width) + "x" +
-                  std::to_string(height) + " image");
+                  "-pixel kernel, larger than the " + std::to_string(width) + "x" + std::to_string(height) +
+                  " image");
     }
   }
   require(std::isfinite(beta) && beta > 0.0f, ErrorCode::InvalidArgument, ctx,

@@ -11,7 +11,7 @@ struct Pipeline::Slot {
   std::unique_ptr<CommandList> commands;
   std::map<std::string, DeviceImage> ports;
   std::vector<std::map<std::string, Buffer>> scratch;  // one map per stage
-  std::map<std::string, Image> host;                    // readback targets
+  std::map<std::string, Image> host;                   // readback targets
   bool busy = false;
   std::uint64_t frame = 0;
   std::chrono::steady_clock::time_point submitted;
@@ -21,8 +21,8 @@ Pipeline::Pipeline(Backend& backend, int width, int height, PipelineOptions opti
     : backend_(backend), width_(width), height_(height), options_(std::move(options)) {
   require(width > 0 && height > 0, ErrorCode::InvalidArgument, "pipeline",
           "frame size must be positive, got " + std::to_string(width) + "x" + std::to_string(height));
-  require(options_.framesInFlight >= 1 && options_.framesInFlight <= 8, ErrorCode::InvalidArgument, "pipeline",
-          "framesInFlight must be 1..8, got " + std::to_string(options_.framesInFlight));
+  require(options_.framesInFlight >= 1 && options_.framesInFlight <= 8, ErrorCode::InvalidArgument,
+          "pipeline", "framesInFlight must be 1..8, got " + std::to_string(options_.framesInFlight));
   require(options_.warmupFrames >= 0, ErrorCode::InvalidArgument, "pipeline", "warmupFrames must be >= 0");
 }
 
@@ -102,7 +102,8 @@ std::uint64_t Pipeline::submit(const std::map<std::string, Image>& inputs) {
               std::to_string(inputs.size()));
   for (const auto& spec : options_.inputs) {
     auto it = inputs.find(spec.name);
-    require(it != inputs.end(), ErrorCode::InvalidArgument, "pipeline", "no image for input '" + spec.name + "'");
+    require(it != inputs.end(), ErrorCode::InvalidArgument, "pipeline",
+            "no image for input '" + spec.name + "'");
     const Image& frame = it->second;
     const std::string what = "pipeline input '" + spec.name + "'";
     validateImage(frame, spec.channels, what);
@@ -116,7 +117,8 @@ std::uint64_t Pipeline::submit(const std::map<std::string, Image>& inputs) {
   if (slot.busy) collect(slot);
   CommandList& cmd = *slot.commands;
   cmd.reset();
-  for (const auto& [name, frame] : inputs) cmd.upload(slot.ports.at(name).buffer, frame.data(), frame.bytes());
+  for (const auto& [name, frame] : inputs)
+    cmd.upload(slot.ports.at(name).buffer, frame.data(), frame.bytes());
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     StageContext ctx(backend_, cmd, width_, height_, slot.ports, slot.scratch[i], stages_[i]->name());
     cmd.beginTimer(stages_[i]->name());
@@ -191,7 +193,8 @@ LatencyStats summarize(std::string path, std::vector<double> v) {
 
 std::vector<LatencyStats> Pipeline::latency() const {
   std::vector<LatencyStats> out;
-  for (const auto& port : options_.readback) out.push_back(summarize(options_.inputs[0].name + " -> " + port, latencyMs_));
+  for (const auto& port : options_.readback)
+    out.push_back(summarize(options_.inputs[0].name + " -> " + port, latencyMs_));
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     out.push_back(summarize("stage " + stages_[i]->name() + " (device)", stageMs_[i]));
   }

@@ -8,8 +8,8 @@ namespace strand {
 
 void RemapParams::validate(int width, int height) const {
   const std::string ctx = "remap";
-  require(border == RemapBorder::Constant || border == RemapBorder::Replicate, ErrorCode::InvalidArgument, ctx,
-          "border must be constant or replicate");
+  require(border == RemapBorder::Constant || border == RemapBorder::Replicate, ErrorCode::InvalidArgument,
+          ctx, "border must be constant or replicate");
   require(layout == RemapMapLayout::Interleaved || layout == RemapMapLayout::Separate,
           ErrorCode::InvalidArgument, ctx, "map layout must be interleaved or separate");
   require(std::isfinite(borderValue), ErrorCode::InvalidArgument, ctx,

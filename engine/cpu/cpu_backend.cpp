@@ -29,8 +29,8 @@ class CpuCommandList final : public CommandList {
     checkRecording();
     auto& b = cpuBuffer(dst);
     require(bytes <= b.bytes, ErrorCode::InvalidArgument, "cpu upload", "more bytes than the buffer holds");
-    auto copy = std::make_shared<std::vector<unsigned char>>(
-        static_cast<const unsigned char*>(src), static_cast<const unsigned char*>(src) + bytes);
+    auto copy = std::make_shared<std::vector<unsigned char>>(static_cast<const unsigned char*>(src),
+                                                             static_cast<const unsigned char*>(src) + bytes);
     Buffer keep = dst;
     tasks_.push_back([keep, copy] { std::memcpy(cpuBuffer(keep).words.data(), copy->data(), copy->size()); });
   }
@@ -43,8 +43,9 @@ class CpuCommandList final : public CommandList {
     });
   }
   void dispatch(const Dispatch& d) override {
-    throw Error(ErrorCode::Internal, "cpu", "dispatch of " + d.program + "/" + d.entry +
-                                                " on the cpu backend (stages use host tasks there)");
+    throw Error(
+        ErrorCode::Internal, "cpu",
+        "dispatch of " + d.program + "/" + d.entry + " on the cpu backend (stages use host tasks there)");
   }
   void hostTask(std::function<void()> task) override {
     checkRecording();
@@ -53,7 +54,8 @@ class CpuCommandList final : public CommandList {
   void barrier() override {}  // tasks run in order
   void download(const Buffer& src, void* dst, std::size_t bytes) override {
     checkRecording();
-    require(bytes <= src.bytes(), ErrorCode::InvalidArgument, "cpu download", "more bytes than the buffer holds");
+    require(bytes <= src.bytes(), ErrorCode::InvalidArgument, "cpu download",
+            "more bytes than the buffer holds");
     Buffer keep = src;
     tasks_.push_back([keep, dst, bytes] { std::memcpy(dst, cpuBuffer(keep).words.data(), bytes); });
   }
@@ -105,7 +107,8 @@ class CpuCommandList final : public CommandList {
  private:
   using Clock = std::chrono::steady_clock;
   void checkRecording() const {
-    require(!submitted_, ErrorCode::Internal, "cpu", "recording into a submitted command list (reset() first)");
+    require(!submitted_, ErrorCode::Internal, "cpu",
+            "recording into a submitted command list (reset() first)");
   }
   std::vector<std::function<void()>> tasks_;
   std::vector<Timing> timings_;
@@ -148,8 +151,12 @@ DeviceInfo deviceInfo() {
   return d;
 }
 
-std::unique_ptr<Backend> create() { return std::make_unique<CpuBackend>(); }
+std::unique_ptr<Backend> create() {
+  return std::make_unique<CpuBackend>();
+}
 
-float* hostData(const Buffer& buffer) { return reinterpret_cast<float*>(cpuBuffer(buffer).words.data()); }
+float* hostData(const Buffer& buffer) {
+  return reinterpret_cast<float*>(cpuBuffer(buffer).words.data());
+}
 
 }  // namespace strand::cpu

@@ -37,7 +37,8 @@ STRAND_CPU_HOT void rowLine(const float* pad, int w, int r, const float* g0, con
   }
 }
 
-void rowPass(const float* src, int w, int h, const GaussianDerivativeKernels& k, float* r0, float* r1, float* r2) {
+void rowPass(const float* src, int w, int h, const GaussianDerivativeKernels& k, float* r0, float* r1,
+             float* r2) {
   const int r = k.radius;
   parallelFor(h, [&](int y0, int y1) {
     std::vector<float> pad(static_cast<std::size_t>(w + 2 * r));
@@ -80,8 +81,8 @@ STRAND_CPU_HOT void columnRow(int y, int w, int h, int r, const float* g0, const
 // Response of one row: V and V' = v1 V into plain row buffers. The heavy
 // per-pixel math sits alone in this loop so that it vectorises.
 STRAND_CPU_HOT void responseLine(int w, const float* __restrict hxx, const float* __restrict hxy,
-                                 const float* __restrict hyy, float beta, float c, float sign, float* __restrict v,
-                                 float* __restrict dx, float* __restrict dy) {
+                                 const float* __restrict hyy, float beta, float c, float sign,
+                                 float* __restrict v, float* __restrict dx, float* __restrict dy) {
   for (int x = 0; x < w; ++x) {
     const RidgePixel p = frangiPixel(hxx[x], hxy[x], hyy[x], beta, c, sign);
     v[x] = p.v;
@@ -91,8 +92,8 @@ STRAND_CPU_HOT void responseLine(int w, const float* __restrict hxx, const float
 }
 
 // Keeps, per pixel, the scale with the largest V (the first scale always).
-void mergeLine(int w, int scaleIndex, const float* v, const float* dx, const float* dy, float* vessel, float* dir,
-               float* scale) {
+void mergeLine(int w, int scaleIndex, const float* v, const float* dx, const float* dy, float* vessel,
+               float* dir, float* scale) {
   const float fs = static_cast<float>(scaleIndex);
   for (int x = 0; x < w; ++x) {
     if (scaleIndex == 0 || v[x] > vessel[x]) {
@@ -117,7 +118,8 @@ STRAND_CPU_HOT float rowMaxS(int w, const float* __restrict hxx, const float* __
 
 }  // namespace
 
-void frangi(const float* src, int w, int h, const FrangiParams& params, float* scratch, const FrangiOutputs& out) {
+void frangi(const float* src, int w, int h, const FrangiParams& params, float* scratch,
+            const FrangiOutputs& out) {
   const std::size_t n = static_cast<std::size_t>(w) * h;
   float* r0 = scratch;
   float* r1 = scratch + n;

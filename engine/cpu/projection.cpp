@@ -8,7 +8,9 @@
 namespace strand::cpu {
 namespace {
 
-bool finite(float v) { return std::fabs(v) <= 3.0e38f; }  // false for NaN and inf
+bool finite(float v) {
+  return std::fabs(v) <= 3.0e38f;
+}  // false for NaN and inf
 
 // Pixel and Jacobian rows of world point X in one view; false when invalid.
 bool projectOne(const float* c, float minDepth, const float* X, float* pix, float* ju, float* jv) {
@@ -60,7 +62,9 @@ bool finiteFrame(const CurveSamples& s, std::size_t i) {
   return true;
 }
 
-float dot4(const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]; }
+float dot4(const float* a, const float* b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+}
 void axpy4(float a, const float* x, float* y) {
   for (int k = 0; k < 4; ++k) y[k] -= a * x[k];
 }
@@ -100,9 +104,10 @@ void deproject(const CurveSamples& s, const float* dl, const float* dr, const fl
     for (int idx = b; idx < e; ++idx) {
       const auto i = static_cast<std::size_t>(idx);
       float pl[2], pr[2], jl[6], jr[6];
-      bool ok = projectOne(cameras, minDepth, s.points + 3 * i, pl, jl, jl + 3) &&
-                projectOne(cameras + ProjectionParams::kCameraFloats, minDepth, s.points + 3 * i, pr, jr, jr + 3) &&
-                finiteFrame(s, i) && finite(dl[2 * i] + dl[2 * i + 1] + dr[2 * i] + dr[2 * i + 1]);
+      bool ok =
+          projectOne(cameras, minDepth, s.points + 3 * i, pl, jl, jl + 3) &&
+          projectOne(cameras + ProjectionParams::kCameraFloats, minDepth, s.points + 3 * i, pr, jr, jr + 3) &&
+          finiteFrame(s, i) && finite(dl[2 * i] + dl[2 * i + 1] + dr[2 * i] + dr[2 * i + 1]);
       float coef[3] = {0, 0, 0}, res = 0.0f;
       if (ok) {
         // Columns of A (Eq. 3.16): [J_l e; J_r e] for e = t, n, b.

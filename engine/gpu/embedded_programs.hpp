@@ -10,10 +10,10 @@
 namespace strand::gpu {
 
 struct EmbeddedProgram {
-  const char* name;            // SPIR-V: "<program>_<entry>"; OpenCL: "<program>"
-  const unsigned char* data;   // SPIR-V words, or the OpenCL C text (not NUL-terminated in size)
-  std::size_t size;            // bytes
-  const char* sha256;          // of the source file contents
+  const char* name;           // SPIR-V: "<program>_<entry>"; OpenCL: "<program>"
+  const unsigned char* data;  // SPIR-V words, or the OpenCL C text (not NUL-terminated in size)
+  std::size_t size;           // bytes
+  const char* sha256;         // of the source file contents
 };
 
 struct ProgramEntry {

@@ -40,21 +40,33 @@ void encodeFrangi(StageContext& ctx, const FrangiParams& params) {
   for (std::size_t si = 0; si < params.sigmas.size(); ++si) {
     const int scaleIndex = static_cast<int>(si);
     const float sigma = params.sigmas[si];
-    Dispatch rowsD{"frangi", "rows", {src.buffer, tapBuf, rows},
-                   {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(radii[si]), ScalarArg::i32(offsets[si])},
-                   {u((w + kPix - 1) / kPix), u(h)}, {16, 16}};
+    Dispatch rowsD{
+        "frangi",
+        "rows",
+        {src.buffer, tapBuf, rows},
+        {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(radii[si]), ScalarArg::i32(offsets[si])},
+        {u((w + kPix - 1) / kPix), u(h)},
+        {16, 16}};
     cmd.dispatch(rowsD);
     cmd.barrier();
-    Dispatch colsD{"frangi", "cols", {rows, tapBuf, hess, maxS},
-                   {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(radii[si]), ScalarArg::i32(offsets[si]),
-                    ScalarArg::f32(sigma * sigma), ScalarArg::i32(scaleIndex), ScalarArg::i32(params.cAuto ? 1 : 0)},
-                   {u(w), u((h + kPixCols - 1) / kPixCols)}, {16, 16}};
+    Dispatch colsD{
+        "frangi",
+        "cols",
+        {rows, tapBuf, hess, maxS},
+        {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::i32(radii[si]), ScalarArg::i32(offsets[si]),
+         ScalarArg::f32(sigma * sigma), ScalarArg::i32(scaleIndex), ScalarArg::i32(params.cAuto ? 1 : 0)},
+        {u(w), u((h + kPixCols - 1) / kPixCols)},
+        {16, 16}};
     cmd.dispatch(colsD);
     cmd.barrier();
-    Dispatch respD{"frangi", "response", {hess, maxS, vessel.buffer, dir.buffer, scale.buffer},
-                   {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::f32(params.beta), ScalarArg::f32(params.c),
-                    ScalarArg::i32(params.cAuto ? 1 : 0), ScalarArg::f32(sign), ScalarArg::i32(scaleIndex)},
-                   {u(w), u(h)}, {16, 16}};
+    Dispatch respD{
+        "frangi",
+        "response",
+        {hess, maxS, vessel.buffer, dir.buffer, scale.buffer},
+        {ScalarArg::i32(w), ScalarArg::i32(h), ScalarArg::f32(params.beta), ScalarArg::f32(params.c),
+         ScalarArg::i32(params.cAuto ? 1 : 0), ScalarArg::f32(sign), ScalarArg::i32(scaleIndex)},
+        {u(w), u(h)},
+        {16, 16}};
     cmd.dispatch(respD);
     cmd.barrier();
   }

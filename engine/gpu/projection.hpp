@@ -24,7 +24,7 @@ struct DeprojectImages {
 void encodeProject(CommandList& cmd, const CurveSampleImages& in, const Buffer& cameras, ProjectionView view,
                    const ProjectionParams& params, const ViewImages& out);
 void encodeDeproject(CommandList& cmd, const CurveSampleImages& in, const DeviceImage& leftDisplacement,
-                     const DeviceImage& rightDisplacement, const Buffer& cameras, const ProjectionParams& params,
-                     const DeprojectImages& out);
+                     const DeviceImage& rightDisplacement, const Buffer& cameras,
+                     const ProjectionParams& params, const DeprojectImages& out);
 
 }  // namespace strand::gpu

@@ -9,12 +9,16 @@ void encodeRemap(CommandList& cmd, const DeviceImage& src, const DeviceImage& ma
                  const DeviceImage& dst, const RemapParams& params) {
   const bool interleaved = params.layout == RemapMapLayout::Interleaved;
   const auto u = [](int v) { return static_cast<std::uint32_t>(v); };
-  Dispatch d{"remap", "bilinear", {src.buffer, mapX.buffer, mapY.buffer, dst.buffer},
-             {ScalarArg::i32(src.width), ScalarArg::i32(src.height), ScalarArg::i32(dst.width),
-              ScalarArg::i32(dst.height), ScalarArg::i32(params.channels), ScalarArg::i32(interleaved ? 2 : 1),
-              ScalarArg::i32(interleaved ? 1 : 0),
-              ScalarArg::i32(params.border == RemapBorder::Replicate ? 1 : 0), ScalarArg::f32(params.borderValue)},
-             {u(dst.width), u(dst.height)}, {16, 16}};
+  Dispatch d{
+      "remap",
+      "bilinear",
+      {src.buffer, mapX.buffer, mapY.buffer, dst.buffer},
+      {ScalarArg::i32(src.width), ScalarArg::i32(src.height), ScalarArg::i32(dst.width),
+       ScalarArg::i32(dst.height), ScalarArg::i32(params.channels), ScalarArg::i32(interleaved ? 2 : 1),
+       ScalarArg::i32(interleaved ? 1 : 0), ScalarArg::i32(params.border == RemapBorder::Replicate ? 1 : 0),
+       ScalarArg::f32(params.borderValue)},
+      {u(dst.width), u(dst.height)},
+      {16, 16}};
   cmd.dispatch(d);
   cmd.barrier();
 }

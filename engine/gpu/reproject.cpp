@@ -8,7 +8,9 @@ namespace strand::gpu {
 
 void encodeReproject(CommandList& cmd, const DeviceImage& disparity, const ReprojectParams& params,
                      const DeviceImage& xyz, const DeviceImage& valid) {
-  Dispatch d{"reproject", "xyz", {disparity.buffer, xyz.buffer, valid.buffer},
+  Dispatch d{"reproject",
+             "xyz",
+             {disparity.buffer, xyz.buffer, valid.buffer},
              {ScalarArg::i32(disparity.width), ScalarArg::i32(disparity.height)},
              {static_cast<std::uint32_t>(disparity.width), static_cast<std::uint32_t>(disparity.height)},
              {16, 16}};

@@ -20,17 +20,23 @@ class ClBackend final : public Backend {
 
   const DeviceInfo& info() const override { return device_->info; }
 
-  Buffer createBuffer(std::size_t bytes) override { return opencl::createBuffer(device_->context.get(), bytes); }
+  Buffer createBuffer(std::size_t bytes) override {
+    return opencl::createBuffer(device_->context.get(), bytes);
+  }
 
-  std::unique_ptr<CommandList> createCommandList() override { return std::make_unique<ClCommandList>(device_); }
+  std::unique_ptr<CommandList> createCommandList() override {
+    return std::make_unique<ClCommandList>(device_);
+  }
 
-  void compile(const std::string& program, const std::string& entry, std::array<std::uint32_t, 2> local) override {
+  void compile(const std::string& program, const std::string& entry,
+               std::array<std::uint32_t, 2> local) override {
     (void)prepareKernel(*device_, program, entry, local);
   }
 
   std::vector<std::string> programEntries() const override {
     std::vector<std::string> out;
-    for (const auto& row : gpu::programEntryTable()) out.push_back(std::string(row.program) + "/" + row.entry);
+    for (const auto& row : gpu::programEntryTable())
+      out.push_back(std::string(row.program) + "/" + row.entry);
     return out;
   }
 
@@ -56,7 +62,8 @@ std::unique_ptr<Backend> create(int index) {
   if (index < 0 || static_cast<std::size_t>(index) >= records.size()) {
     std::string found;
     for (const auto& r : records) {
-      found += std::string(found.empty() ? "" : "; ") + "#" + std::to_string(r.info.index) + " " + r.info.name;
+      found +=
+          std::string(found.empty() ? "" : "; ") + "#" + std::to_string(r.info.index) + " " + r.info.name;
     }
     throw Error(ErrorCode::BackendUnavailable, "opencl: create",
                 "no OpenCL device #" + std::to_string(index) + " (" +

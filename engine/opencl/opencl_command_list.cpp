@@ -11,11 +11,16 @@ namespace strand::opencl {
 
 namespace {
 
-std::string sizeName(std::array<std::uint32_t, 2> s) { return std::to_string(s[0]) + "x" + std::to_string(s[1]); }
+std::string sizeName(std::array<std::uint32_t, 2> s) {
+  return std::to_string(s[0]) + "x" + std::to_string(s[1]);
+}
 
-std::size_t roundUp(std::size_t value, std::size_t multiple) { return (value + multiple - 1) / multiple * multiple; }
+std::size_t roundUp(std::size_t value, std::size_t multiple) {
+  return (value + multiple - 1) / multiple * multiple;
+}
 
-cl_ulong profilingValue(cl_event event, cl_profiling_info what, const char* name, const std::string& command) {
+cl_ulong profilingValue(cl_event event, cl_profiling_info what, const char* name,
+                        const std::string& command) {
   cl_ulong value = 0;
   check(clGetEventProfilingInfo(event, what, sizeof(value), &value, nullptr), "clGetEventProfilingInfo",
         std::string(name) + " of " + command);
@@ -85,9 +90,9 @@ void ClCommandList::dispatch(const Dispatch& d) {
   const cl_uint expected = kernelArgCount(kernel);
   if (given != expected) {
     throw Error(ErrorCode::InvalidArgument, context,
-                std::to_string(d.buffers.size()) + " buffers + " + std::to_string(d.scalars.size()) + " scalars = " +
-                    std::to_string(given) + " arguments, but kernel " + kernelName(d.program, d.entry) + " takes " +
-                    std::to_string(expected));
+                std::to_string(d.buffers.size()) + " buffers + " + std::to_string(d.scalars.size()) +
+                    " scalars = " + std::to_string(given) + " arguments, but kernel " +
+                    kernelName(d.program, d.entry) + " takes " + std::to_string(expected));
   }
   auto setArg = [&](cl_uint index, std::size_t size, const void* value, const char* kindName) {
     const cl_int err = clSetKernelArg(kernel, index, size, value);
@@ -98,7 +103,8 @@ void ClCommandList::dispatch(const Dispatch& d) {
   };
   cl_uint index = 0;
   for (const Buffer& b : d.buffers) {
-    const ClBuffer& buffer = requireBuffer(b, device_->context.get(), what + " buffer " + std::to_string(index));
+    const ClBuffer& buffer =
+        requireBuffer(b, device_->context.get(), what + " buffer " + std::to_string(index));
     const cl_mem mem = buffer.mem.get();
     setArg(index++, sizeof(cl_mem), &mem, "buffer");
   }
@@ -172,11 +178,13 @@ void ClCommandList::enqueue(Command& c) {
   const cl_mem mem = c.target ? static_cast<const ClBuffer*>(c.target.impl())->mem.get() : nullptr;
   switch (c.kind) {
     case Kind::Upload:
-      check(clEnqueueWriteBuffer(queue, mem, CL_FALSE, 0, c.bytes, c.staging.data(), 0, nullptr, c.event.out()),
-            "clEnqueueWriteBuffer", c.what);
+      check(
+          clEnqueueWriteBuffer(queue, mem, CL_FALSE, 0, c.bytes, c.staging.data(), 0, nullptr, c.event.out()),
+          "clEnqueueWriteBuffer", c.what);
       break;
     case Kind::Fill:
-      check(clEnqueueFillBuffer(queue, mem, &c.pattern, sizeof(c.pattern), 0, c.bytes, 0, nullptr, c.event.out()),
+      check(clEnqueueFillBuffer(queue, mem, &c.pattern, sizeof(c.pattern), 0, c.bytes, 0, nullptr,
+                                c.event.out()),
             "clEnqueueFillBuffer", c.what);
       break;
     case Kind::Download:
@@ -184,8 +192,8 @@ void ClCommandList::enqueue(Command& c) {
             "clEnqueueReadBuffer", c.what);
       break;
     case Kind::Dispatch:
-      check(clEnqueueNDRangeKernel(queue, c.kernel.get(), 2, nullptr, c.global.data(), c.local.data(), 0, nullptr,
-                                   c.event.out()),
+      check(clEnqueueNDRangeKernel(queue, c.kernel.get(), 2, nullptr, c.global.data(), c.local.data(), 0,
+                                   nullptr, c.event.out()),
             "clEnqueueNDRangeKernel", c.what);
       break;
   }
@@ -221,8 +229,8 @@ bool ClCommandList::ready() {
   }
   if (state_ == State::Done || enqueued_ == 0) return true;
   cl_int status = CL_COMPLETE;
-  check(clGetEventInfo(commands_[enqueued_ - 1].event.get(), CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof(status),
-                       &status, nullptr),
+  check(clGetEventInfo(commands_[enqueued_ - 1].event.get(), CL_EVENT_COMMAND_EXECUTION_STATUS,
+                       sizeof(status), &status, nullptr),
         "clGetEventInfo", "CL_EVENT_COMMAND_EXECUTION_STATUS");
   return status == CL_COMPLETE || status < 0;  // a failure is "done": wait() reports it
 }
@@ -239,11 +247,14 @@ std::optional<Error> ClCommandList::waitForCommands() noexcept {
           clGetEventInfo(event, CL_EVENT_COMMAND_EXECUTION_STATUS, sizeof(status), &status, nullptr);
       if (first) continue;
       if (queried == CL_SUCCESS && status < 0) {
-        first = Error(ErrorCode::DeviceFailure, "opencl: " + c.what, describeError(status) + " on the device");
+        first =
+            Error(ErrorCode::DeviceFailure, "opencl: " + c.what, describeError(status) + " on the device");
       } else if (waited != CL_SUCCESS) {
-        first = Error(ErrorCode::DeviceFailure, "opencl: clWaitForEvents", describeError(waited) + " for " + c.what);
+        first = Error(ErrorCode::DeviceFailure, "opencl: clWaitForEvents",
+                      describeError(waited) + " for " + c.what);
       } else if (queried != CL_SUCCESS) {
-        first = Error(ErrorCode::DeviceFailure, "opencl: clGetEventInfo", describeError(queried) + " for " + c.what);
+        first = Error(ErrorCode::DeviceFailure, "opencl: clGetEventInfo",
+                      describeError(queried) + " for " + c.what);
       }
     }
   } catch (...) {
@@ -261,9 +272,8 @@ std::vector<Timing> ClCommandList::measure() const {
     Timing t;
     t.label = s.label;
     if (s.last > s.first) {
-      const cl_ulong start =
-          profilingValue(commands_[s.first].event.get(), CL_PROFILING_COMMAND_START, "CL_PROFILING_COMMAND_START",
-                         commands_[s.first].what);
+      const cl_ulong start = profilingValue(commands_[s.first].event.get(), CL_PROFILING_COMMAND_START,
+                                            "CL_PROFILING_COMMAND_START", commands_[s.first].what);
       const cl_ulong end = profilingValue(commands_[s.last - 1].event.get(), CL_PROFILING_COMMAND_END,
                                           "CL_PROFILING_COMMAND_END", commands_[s.last - 1].what);
       t.ms = end > start ? static_cast<double>(end - start) * 1e-6 : 0.0;
@@ -292,7 +302,9 @@ void ClCommandList::wait() {
   if (error_) throw *error_;
 }
 
-std::vector<Timing> ClCommandList::timings() const { return timings_; }
+std::vector<Timing> ClCommandList::timings() const {
+  return timings_;
+}
 
 void ClCommandList::reset() {
   if (state_ == State::Submitted) (void)waitForCommands();

@@ -61,10 +61,10 @@ class ClCommandList final : public CommandList {
   enum class Kind { Upload, Fill, Dispatch, Download };
   struct Command {
     Kind kind = Kind::Upload;
-    std::string what;               // for error messages
-    Buffer target;                  // upload/fill/download: keeps the memory alive
+    std::string what;                    // for error messages
+    Buffer target;                       // upload/fill/download: keeps the memory alive
     std::vector<unsigned char> staging;  // upload: the caller's bytes, copied at record time
-    void* host = nullptr;           // download destination
+    void* host = nullptr;                // download destination
     std::size_t bytes = 0;
     std::uint32_t pattern = 0;      // fill
     Kernel kernel;                  // dispatch: arguments already set

@@ -19,8 +19,8 @@ DeviceContext::DeviceContext(DeviceInfo info_, cl_platform_id platform_, DeviceR
       programs(context.get(), device.get()) {
   maxWorkGroupSize =
       deviceValue<std::size_t>(device.get(), CL_DEVICE_MAX_WORK_GROUP_SIZE, "CL_DEVICE_MAX_WORK_GROUP_SIZE");
-  const cl_uint dims =
-      deviceValue<cl_uint>(device.get(), CL_DEVICE_MAX_WORK_ITEM_DIMENSIONS, "CL_DEVICE_MAX_WORK_ITEM_DIMENSIONS");
+  const cl_uint dims = deviceValue<cl_uint>(device.get(), CL_DEVICE_MAX_WORK_ITEM_DIMENSIONS,
+                                            "CL_DEVICE_MAX_WORK_ITEM_DIMENSIONS");
   std::vector<std::size_t> sizes(std::max<cl_uint>(dims, 3), 1);
   check(clGetDeviceInfo(device.get(), CL_DEVICE_MAX_WORK_ITEM_SIZES, sizeof(std::size_t) * dims, sizes.data(),
                         nullptr),
@@ -30,8 +30,10 @@ DeviceContext::DeviceContext(DeviceInfo info_, cl_platform_id platform_, DeviceR
   info.subgroupSize = probeSubgroupSize(context.get(), device.get());
 }
 
-std::shared_ptr<DeviceContext> createDeviceContext(cl_platform_id platform, cl_device_id device, DeviceInfo info) {
-  const cl_context_properties props[] = {CL_CONTEXT_PLATFORM, reinterpret_cast<cl_context_properties>(platform), 0};
+std::shared_ptr<DeviceContext> createDeviceContext(cl_platform_id platform, cl_device_id device,
+                                                   DeviceInfo info) {
+  const cl_context_properties props[] = {CL_CONTEXT_PLATFORM,
+                                         reinterpret_cast<cl_context_properties>(platform), 0};
   cl_int err = CL_SUCCESS;
   Context context = Context::adopt(clCreateContext(props, 1, &device, nullptr, nullptr, &err));
   check(err, "clCreateContext", info.name);

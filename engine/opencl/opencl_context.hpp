@@ -17,7 +17,8 @@
 namespace strand::opencl {
 
 struct DeviceContext {
-  DeviceContext(DeviceInfo info_, cl_platform_id platform_, DeviceRef device_, Context context_, Queue queue_);
+  DeviceContext(DeviceInfo info_, cl_platform_id platform_, DeviceRef device_, Context context_,
+                Queue queue_);
 
   DeviceInfo info;
   cl_platform_id platform;
@@ -33,7 +34,8 @@ struct DeviceContext {
 };
 
 // Builds the context and queue for an enumerated device. Throws DeviceFailure.
-std::shared_ptr<DeviceContext> createDeviceContext(cl_platform_id platform, cl_device_id device, DeviceInfo info);
+std::shared_ptr<DeviceContext> createDeviceContext(cl_platform_id platform, cl_device_id device,
+                                                   DeviceInfo info);
 
 }  // namespace strand::opencl
 

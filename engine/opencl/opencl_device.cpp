@@ -104,12 +104,14 @@ DeviceInfo describeDevice(cl_platform_id platform, cl_device_id device, int inde
   info.fp64 = hasExtension(extensions, "cl_khr_fp64") || doubleConfig != 0;
   info.floatAtomics = hasExtension(extensions, "cl_ext_float_atomics");
 
-  info.globalMemoryBytes = deviceValue<cl_ulong>(device, CL_DEVICE_GLOBAL_MEM_SIZE, "CL_DEVICE_GLOBAL_MEM_SIZE");
-  info.maxWorkgroupInvocations =
-      clampU32(deviceValue<std::size_t>(device, CL_DEVICE_MAX_WORK_GROUP_SIZE, "CL_DEVICE_MAX_WORK_GROUP_SIZE"));
+  info.globalMemoryBytes =
+      deviceValue<cl_ulong>(device, CL_DEVICE_GLOBAL_MEM_SIZE, "CL_DEVICE_GLOBAL_MEM_SIZE");
+  info.maxWorkgroupInvocations = clampU32(
+      deviceValue<std::size_t>(device, CL_DEVICE_MAX_WORK_GROUP_SIZE, "CL_DEVICE_MAX_WORK_GROUP_SIZE"));
   info.sharedMemoryBytes =
       clampU32(deviceValue<cl_ulong>(device, CL_DEVICE_LOCAL_MEM_SIZE, "CL_DEVICE_LOCAL_MEM_SIZE"));
-  info.computeUnits = deviceValue<cl_uint>(device, CL_DEVICE_MAX_COMPUTE_UNITS, "CL_DEVICE_MAX_COMPUTE_UNITS");
+  info.computeUnits =
+      deviceValue<cl_uint>(device, CL_DEVICE_MAX_COMPUTE_UNITS, "CL_DEVICE_MAX_COMPUTE_UNITS");
   return info;
 }
 
@@ -150,7 +152,8 @@ std::vector<DeviceRecord> listDevices(std::string* why) noexcept {
             try {
               const std::string reason = unusableReason(device);
               if (!reason.empty()) {
-                note(platformName + " / " + deviceString(device, CL_DEVICE_NAME, "CL_DEVICE_NAME") + " " + reason);
+                note(platformName + " / " + deviceString(device, CL_DEVICE_NAME, "CL_DEVICE_NAME") + " " +
+                     reason);
                 continue;
               }
               DeviceRecord rec;

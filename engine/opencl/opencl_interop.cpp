@@ -31,8 +31,9 @@ std::unique_ptr<Backend> wrap(const NativeHandles& handles) {
   require((props & CL_QUEUE_PROFILING_ENABLE) != 0, ErrorCode::InvalidArgument, context,
           "the queue was created without CL_QUEUE_PROFILING_ENABLE; Strand times each stage with profiling "
           "events, so create it with that property");
-  require((props & CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE) == 0, ErrorCode::InvalidArgument, context,
-          "the queue is out-of-order (CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE); Strand needs an in-order queue");
+  require(
+      (props & CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE) == 0, ErrorCode::InvalidArgument, context,
+      "the queue is out-of-order (CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE); Strand needs an in-order queue");
   require(queueValue<cl_context>(handles.queue, CL_QUEUE_CONTEXT, "CL_QUEUE_CONTEXT") == handles.context,
           ErrorCode::InvalidArgument, context, "the queue belongs to another cl_context");
   require(queueValue<cl_device_id>(handles.queue, CL_QUEUE_DEVICE, "CL_QUEUE_DEVICE") == handles.device,

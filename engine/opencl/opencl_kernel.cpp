@@ -7,11 +7,13 @@ namespace strand::opencl {
 
 namespace {
 
-void requireLocalFits(const DeviceContext& device, const std::string& what, std::array<std::uint32_t, 2> local) {
+void requireLocalFits(const DeviceContext& device, const std::string& what,
+                      std::array<std::uint32_t, 2> local) {
   const std::string context = "opencl: " + what;
   if (local[0] == 0 || local[1] == 0) {
-    throw Error(ErrorCode::InvalidArgument, context,
-                "local size " + std::to_string(local[0]) + "x" + std::to_string(local[1]) + " has a zero axis");
+    throw Error(
+        ErrorCode::InvalidArgument, context,
+        "local size " + std::to_string(local[0]) + "x" + std::to_string(local[1]) + " has a zero axis");
   }
   const std::uint64_t invocations = std::uint64_t{local[0]} * local[1];
   if (invocations > device.maxWorkGroupSize) {
@@ -32,7 +34,9 @@ void requireLocalFits(const DeviceContext& device, const std::string& what, std:
 
 }  // namespace
 
-std::string kernelName(const std::string& program, const std::string& entry) { return program + "_" + entry; }
+std::string kernelName(const std::string& program, const std::string& entry) {
+  return program + "_" + entry;
+}
 
 Kernel prepareKernel(DeviceContext& device, const std::string& program, const std::string& entry,
                      std::array<std::uint32_t, 2> local) {
@@ -51,8 +55,8 @@ Kernel prepareKernel(DeviceContext& device, const std::string& program, const st
   check(err, "clCreateKernel", name);
 
   std::size_t kernelLimit = 0;
-  check(clGetKernelWorkGroupInfo(kernel.get(), device.device.get(), CL_KERNEL_WORK_GROUP_SIZE, sizeof(kernelLimit),
-                                 &kernelLimit, nullptr),
+  check(clGetKernelWorkGroupInfo(kernel.get(), device.device.get(), CL_KERNEL_WORK_GROUP_SIZE,
+                                 sizeof(kernelLimit), &kernelLimit, nullptr),
         "clGetKernelWorkGroupInfo", "CL_KERNEL_WORK_GROUP_SIZE of " + name);
   const std::uint64_t invocations = std::uint64_t{local[0]} * local[1];
   if (invocations > kernelLimit) {

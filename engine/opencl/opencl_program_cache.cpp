@@ -1,6 +1,5 @@
 #include "opencl/opencl_program_cache.hpp"
 
-
 #include "gpu/embedded_programs.hpp"
 #include "opencl/opencl_check.hpp"
 #include "opencl/opencl_device.hpp"
@@ -65,8 +64,8 @@ void requireKnownEntry(const std::string& program, const std::string& entry) {
     entries += std::string(entries.empty() ? "" : ", ") + row.entry;
   }
   throw Error(ErrorCode::InvalidArgument, "opencl: program " + program + "/" + entry,
-              "kernels/" + program + ".cl declares no entry '" + entry + "' (entries: " +
-                  (entries.empty() ? "none" : entries) + ")");
+              "kernels/" + program + ".cl declares no entry '" + entry +
+                  "' (entries: " + (entries.empty() ? "none" : entries) + ")");
 }
 
 Program ProgramCache::get(const std::string& program, std::array<std::uint32_t, 2> local) {
@@ -85,8 +84,8 @@ Program ProgramCache::get(const std::string& program, std::array<std::uint32_t, 
     entry->done = true;  // also for a failed build: the source will not change
   }
   if (!entry->error.empty()) {
-    throw Error(ErrorCode::CompileFailure, "opencl: clBuildProgram " + program + " (local " + localName(local) + ")",
-                entry->error);
+    throw Error(ErrorCode::CompileFailure,
+                "opencl: clBuildProgram " + program + " (local " + localName(local) + ")", entry->error);
   }
   return entry->program;
 }
@@ -96,7 +95,8 @@ std::size_t ProgramCache::size() const {
   return entries_.size();
 }
 
-Program ProgramCache::build(const std::string& program, std::array<std::uint32_t, 2> local, std::string* error) {
+Program ProgramCache::build(const std::string& program, std::array<std::uint32_t, 2> local,
+                            std::string* error) {
   const gpu::EmbeddedProgram& source = requireSource(program, "");
   const char* text = reinterpret_cast<const char*>(source.data);
   const std::size_t length = source.size;
@@ -105,14 +105,15 @@ Program ProgramCache::build(const std::string& program, std::array<std::uint32_t
   check(err, "clCreateProgramWithSource", "kernels/" + program + ".cl");
   const std::string options = buildOptions(local);
   err = clBuildProgram(built.get(), 1, &device_, options.c_str(), nullptr, nullptr);
-  if (err == CL_BUILD_PROGRAM_FAILURE || err == CL_INVALID_BUILD_OPTIONS || err == CL_COMPILER_NOT_AVAILABLE) {
+  if (err == CL_BUILD_PROGRAM_FAILURE || err == CL_INVALID_BUILD_OPTIONS ||
+      err == CL_COMPILER_NOT_AVAILABLE) {
     std::string deviceName = "device";
     try {
       deviceName = deviceString(device_, CL_DEVICE_NAME, "CL_DEVICE_NAME");
     } catch (const Error&) {
     }
-    *error = describeError(err) + " building kernels/" + program + ".cl with '" + options + "' for " + deviceName +
-             ":\n" + buildLog(built.get(), device_);
+    *error = describeError(err) + " building kernels/" + program + ".cl with '" + options + "' for " +
+             deviceName + ":\n" + buildLog(built.get(), device_);
     return {};
   }
   check(err, "clBuildProgram", "kernels/" + program + ".cl");

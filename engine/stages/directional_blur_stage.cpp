@@ -19,9 +19,8 @@ class DirectionalBlurStage final : public Stage {
     }
     const int w = ctx.width(), h = ctx.height();
     Buffer src = ctx.input("direction").buffer, dst = ctx.output("blurred_direction").buffer;
-    ctx.commands().hostTask([=, p = params_] {
-      cpu::directionalBlur(cpu::hostData(src), cpu::hostData(dst), w, h, p);
-    });
+    ctx.commands().hostTask(
+        [=, p = params_] { cpu::directionalBlur(cpu::hostData(src), cpu::hostData(dst), w, h, p); });
   }
 
  private:

@@ -10,9 +10,13 @@
 namespace strand {
 namespace {
 
-const char* prefix(ProjectionView v) { return v == ProjectionView::Left ? "left_" : "right_"; }
+const char* prefix(ProjectionView v) {
+  return v == ProjectionView::Left ? "left_" : "right_";
+}
 
-std::vector<PortSpec> sampleInputs() { return {{"points", 3}, {"tangents", 3}, {"normals", 3}, {"binormals", 3}}; }
+std::vector<PortSpec> sampleInputs() {
+  return {{"points", 3}, {"tangents", 3}, {"normals", 3}, {"binormals", 3}};
+}
 
 gpu::CurveSampleImages sampleImages(const StageContext& ctx) {
   return {ctx.input("points"), ctx.input("tangents"), ctx.input("normals"), ctx.input("binormals")};
@@ -42,8 +46,12 @@ class ProjectStage final : public Stage {
     StageSpec s{sampleInputs(), {}};
     for (ProjectionView v : {ProjectionView::Left, ProjectionView::Right}) {
       const std::string p = prefix(v);
-      s.outputs.insert(s.outputs.end(), {{p + "pixel", 2}, {p + "jacobian_u", 3}, {p + "jacobian_v", 3},
-                                         {p + "tangent", 2}, {p + "normal", 2}, {p + "binormal", 2},
+      s.outputs.insert(s.outputs.end(), {{p + "pixel", 2},
+                                         {p + "jacobian_u", 3},
+                                         {p + "jacobian_v", 3},
+                                         {p + "tangent", 2},
+                                         {p + "normal", 2},
+                                         {p + "binormal", 2},
                                          {p + "valid", 1}});
     }
     return s;
@@ -54,10 +62,10 @@ class ProjectStage final : public Stage {
     gpu::ViewImages views[2];
     for (ProjectionView v : {ProjectionView::Left, ProjectionView::Right}) {
       const std::string p = prefix(v);
-      views[v == ProjectionView::Left ? 0 : 1] = {
-          ctx.output(p + "pixel"),   ctx.output(p + "jacobian_u"), ctx.output(p + "jacobian_v"),
-          ctx.output(p + "tangent"), ctx.output(p + "normal"),     ctx.output(p + "binormal"),
-          ctx.output(p + "valid")};
+      views[v == ProjectionView::Left ? 0 : 1] = {ctx.output(p + "pixel"),      ctx.output(p + "jacobian_u"),
+                                                  ctx.output(p + "jacobian_v"), ctx.output(p + "tangent"),
+                                                  ctx.output(p + "normal"),     ctx.output(p + "binormal"),
+                                                  ctx.output(p + "valid")};
     }
     if (ctx.backend().kind() != BackendKind::Cpu) {
       const Buffer cams = uploadCameras(ctx, packed_);
@@ -95,8 +103,9 @@ class DeprojectStage final : public Stage {
     std::vector<PortSpec> in = sampleInputs();
     in.push_back({"left_displacement", 2});
     in.push_back({"right_displacement", 2});
-    return {in,
-            {{"displacement", 3}, {"coefficients", 3}, {"deprojection_residual", 1}, {"deprojection_valid", 1}}};
+    return {
+        in,
+        {{"displacement", 3}, {"coefficients", 3}, {"deprojection_residual", 1}, {"deprojection_valid", 1}}};
   }
   void validate(int, int) const override { params_.validate(); }
   void compute(StageContext& ctx) override {

@@ -43,6 +43,8 @@ class RemapStage final : public Stage {
 
 }  // namespace
 
-std::unique_ptr<Stage> makeRemapStage(const RemapParams& params) { return std::make_unique<RemapStage>(params); }
+std::unique_ptr<Stage> makeRemapStage(const RemapParams& params) {
+  return std::make_unique<RemapStage>(params);
+}
 
 }  // namespace strand

@@ -65,9 +65,9 @@ DeviceBuffer::DeviceBuffer(std::shared_ptr<DeviceContext> context, std::size_t s
 HostBuffer::HostBuffer(std::shared_ptr<DeviceContext> context, std::size_t bytes)
     : context_(std::move(context)), bytes_(bytes) {
   require(bytes > 0, ErrorCode::Internal, "vulkan: staging buffer", "staging size must be > 0");
-  Allocation a = allocate(*context_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
-                          VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
-                          "staging buffer");
+  Allocation a =
+      allocate(*context_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+               VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "staging buffer");
   coherent_ = (a.flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT) != 0;
   void* mapped = nullptr;
   check(vkMapMemory(context_->device(), a.memory.get(), 0, VK_WHOLE_SIZE, 0, &mapped), "vkMapMemory");

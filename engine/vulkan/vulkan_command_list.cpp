@@ -16,7 +16,8 @@ constexpr std::uint32_t kQueriesPerPool = 64;
 constexpr std::uint32_t kSetsPerPool = 64;
 constexpr std::uint32_t kBuffersPerSet = 8;  // pool sizing: typical dispatches bind 2..8 buffers
 
-constexpr VkPipelineStageFlags kWorkStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+constexpr VkPipelineStageFlags kWorkStages =
+    VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
 constexpr VkAccessFlags kWorkWrites = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
 constexpr VkAccessFlags kWorkAccess = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
                                       VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
@@ -36,7 +37,8 @@ std::uint32_t groupCount(std::uint32_t global, std::uint32_t local) {
 
 }  // namespace
 
-VulkanCommandList::VulkanCommandList(std::shared_ptr<DeviceContext> context, std::shared_ptr<ProgramCache> programs)
+VulkanCommandList::VulkanCommandList(std::shared_ptr<DeviceContext> context,
+                                     std::shared_ptr<ProgramCache> programs)
     : context_(std::move(context)), programs_(std::move(programs)), staging_(context_) {
   const VkDevice device = context_->device();
 
@@ -82,7 +84,8 @@ void VulkanCommandList::begin() {
 
 void VulkanCommandList::requireRecording(const char* op) const {
   if (state_ != State::Recording) {
-    throw Error(ErrorCode::Internal, std::string("vulkan: ") + op, "recording after submit() without reset()");
+    throw Error(ErrorCode::Internal, std::string("vulkan: ") + op,
+                "recording after submit() without reset()");
   }
 }
 
@@ -91,11 +94,13 @@ void VulkanCommandList::requireSubmitted(const char* op) const {
     throw Error(ErrorCode::Internal, std::string("vulkan: ") + op, "the command list was not submitted");
   }
   if (state_ == State::Failed) {
-    throw Error(ErrorCode::Internal, std::string("vulkan: ") + op, "submit() failed; reset() the command list");
+    throw Error(ErrorCode::Internal, std::string("vulkan: ") + op,
+                "submit() failed; reset() the command list");
   }
 }
 
-const DeviceBuffer& VulkanCommandList::deviceBuffer(const Buffer& buffer, const char* op, std::size_t index) const {
+const DeviceBuffer& VulkanCommandList::deviceBuffer(const Buffer& buffer, const char* op,
+                                                    std::size_t index) const {
   const std::string where = std::string("vulkan: ") + op;
   require(static_cast<bool>(buffer), ErrorCode::InvalidArgument, where,
           "buffer #" + std::to_string(index) + " is empty");
@@ -125,7 +130,8 @@ void VulkanCommandList::afterTransfer() {
 void VulkanCommandList::beforeDispatch() {
   if (transferPending_) {
     memoryBarrier(commands_, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
     transferPending_ = false;
   }
 }
@@ -227,15 +233,18 @@ void VulkanCommandList::dispatch(const Dispatch& d) {
   }
   if (pushBytes > 0) {
     std::vector<std::uint32_t> words(d.scalars.size());
-    std::transform(d.scalars.begin(), d.scalars.end(), words.begin(), [](const ScalarArg& s) { return s.bits; });
-    vkCmdPushConstants(commands_, pipeline.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes, words.data());
+    std::transform(d.scalars.begin(), d.scalars.end(), words.begin(),
+                   [](const ScalarArg& s) { return s.bits; });
+    vkCmdPushConstants(commands_, pipeline.layout.get(), VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes,
+                       words.data());
   }
   if (groupsX > 0 && groupsY > 0) vkCmdDispatch(commands_, groupsX, groupsY, 1);
   workPending_ = true;
   keepAlive_.insert(keepAlive_.end(), d.buffers.begin(), d.buffers.end());
 }
 
-VkDescriptorSet VulkanCommandList::allocateDescriptorSet(VkDescriptorSetLayout layout, std::uint32_t buffers) {
+VkDescriptorSet VulkanCommandList::allocateDescriptorSet(VkDescriptorSetLayout layout,
+                                                         std::uint32_t buffers) {
   const VkDevice device = context_->device();
   for (;;) {
     bool fresh = false;
@@ -398,13 +407,15 @@ void VulkanCommandList::readTimings() {
   const double nsPerTick = static_cast<double>(context_->timestampPeriod());
   for (const Scope& scope : scopes_) {
     // Masked difference: correct across one wrap of a narrow counter.
-    const std::uint64_t elapsed = ((ticks[scope.end] & timestampMask_) - (ticks[scope.begin] & timestampMask_)) &
-                                  timestampMask_;
+    const std::uint64_t elapsed =
+        ((ticks[scope.end] & timestampMask_) - (ticks[scope.begin] & timestampMask_)) & timestampMask_;
     timings_.push_back({scope.label, static_cast<double>(elapsed) * nsPerTick / 1.0e6});
   }
 }
 
-std::vector<Timing> VulkanCommandList::timings() const { return timings_; }
+std::vector<Timing> VulkanCommandList::timings() const {
+  return timings_;
+}
 
 void VulkanCommandList::reset() {
   if (state_ == State::Submitted) wait();

@@ -57,8 +57,9 @@ std::vector<VkExtensionProperties> deviceExtensions(VkPhysicalDevice device) {
 }
 
 bool hasExtension(const std::vector<VkExtensionProperties>& extensions, const char* name) {
-  return std::any_of(extensions.begin(), extensions.end(),
-                     [name](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+  return std::any_of(extensions.begin(), extensions.end(), [name](const VkExtensionProperties& e) {
+    return std::strcmp(e.extensionName, name) == 0;
+  });
 }
 
 VKAPI_ATTR VkBool32 VKAPI_CALL debugCallback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
@@ -77,11 +78,16 @@ bool atLeast(std::uint32_t version, std::uint32_t major, std::uint32_t minor) {
 
 DeviceType mapType(VkPhysicalDeviceType type) {
   switch (type) {
-    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return DeviceType::DiscreteGpu;
-    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return DeviceType::IntegratedGpu;
-    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return DeviceType::VirtualGpu;
-    case VK_PHYSICAL_DEVICE_TYPE_CPU: return DeviceType::Cpu;
-    default: return DeviceType::Other;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU:
+      return DeviceType::DiscreteGpu;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU:
+      return DeviceType::IntegratedGpu;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU:
+      return DeviceType::VirtualGpu;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU:
+      return DeviceType::Cpu;
+    default:
+      return DeviceType::Other;
   }
 }
 
@@ -97,7 +103,8 @@ bool chooseQueueFamily(VkPhysicalDevice device, std::uint32_t* family, std::uint
   for (std::uint32_t i = 0; i < count; ++i) {
     const VkQueueFamilyProperties& f = families[i];
     if (f.queueCount == 0 || (f.queueFlags & VK_QUEUE_COMPUTE_BIT) == 0) continue;
-    const int score = (f.timestampValidBits > 0 ? 2 : 0) + ((f.queueFlags & VK_QUEUE_GRAPHICS_BIT) == 0 ? 1 : 0);
+    const int score =
+        (f.timestampValidBits > 0 ? 2 : 0) + ((f.queueFlags & VK_QUEUE_GRAPHICS_BIT) == 0 ? 1 : 0);
     if (score > bestScore) {
       best = static_cast<int>(i);
       bestScore = score;
@@ -132,10 +139,10 @@ Instance Instance::create() {
     throw Error(ErrorCode::BackendUnavailable, "vulkan: vkEnumerateInstanceVersion",
                 "the Vulkan loader supports only " + versionString(loaderVersion) + "; 1.1 is required");
   }
-  const std::uint32_t apiVersion =
-      std::min(VK_MAKE_API_VERSION(0, VK_API_VERSION_MAJOR(loaderVersion), VK_API_VERSION_MINOR(loaderVersion), 0),
-               VK_MAKE_API_VERSION(0, VK_API_VERSION_MAJOR(VK_HEADER_VERSION_COMPLETE),
-                                   VK_API_VERSION_MINOR(VK_HEADER_VERSION_COMPLETE), 0));
+  const std::uint32_t apiVersion = std::min(
+      VK_MAKE_API_VERSION(0, VK_API_VERSION_MAJOR(loaderVersion), VK_API_VERSION_MINOR(loaderVersion), 0),
+      VK_MAKE_API_VERSION(0, VK_API_VERSION_MAJOR(VK_HEADER_VERSION_COMPLETE),
+                          VK_API_VERSION_MINOR(VK_HEADER_VERSION_COMPLETE), 0));
 
   std::vector<const char*> layers;
   std::vector<const char*> extensions;
@@ -218,7 +225,9 @@ Instance Instance::borrow(VkInstance instance) noexcept {
   return borrowed;
 }
 
-Instance::~Instance() { reset(); }
+Instance::~Instance() {
+  reset();
+}
 
 Instance::Instance(Instance&& other) noexcept
     : instance_(std::exchange(other.instance_, VK_NULL_HANDLE)),
@@ -255,7 +264,8 @@ std::vector<VkPhysicalDevice> Instance::physicalDevices() const {
   std::vector<VkPhysicalDevice> devices(count);
   if (count > 0) {
     const VkResult result = vkEnumeratePhysicalDevices(instance_, &count, devices.data());
-    if (result != VK_SUCCESS && result != VK_INCOMPLETE) throw resultError(result, "vkEnumeratePhysicalDevices");
+    if (result != VK_SUCCESS && result != VK_INCOMPLETE)
+      throw resultError(result, "vkEnumeratePhysicalDevices");
   }
   devices.resize(count);
   return devices;
@@ -280,8 +290,8 @@ PhysicalDeviceSupport queryPhysicalDevice(VkPhysicalDevice device, int index) {
   info.type = mapType(s.properties.deviceType);
   // Vendor-specific encoding; replaced by the driver's own strings below.
   const std::uint32_t dv = s.properties.driverVersion;
-  info.driver = "driver version " + std::to_string(dv >> 22) + "." + std::to_string((dv >> 12) & 0x3ffU) + "." +
-                std::to_string(dv & 0xfffU);
+  info.driver = "driver version " + std::to_string(dv >> 22) + "." + std::to_string((dv >> 12) & 0x3ffU) +
+                "." + std::to_string(dv & 0xfffU);
   for (std::uint32_t h = 0; h < s.memory.memoryHeapCount; ++h) {
     const VkMemoryHeap& heap = s.memory.memoryHeaps[h];
     if ((heap.flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0) {
@@ -349,7 +359,8 @@ PhysicalDeviceSupport queryPhysicalDevice(VkPhysicalDevice device, int index) {
   s.shaderFloat16 = s.float16Int8Available && float16.shaderFloat16 == VK_TRUE;
   s.shaderInt8 = s.float16Int8Available && float16.shaderInt8 == VK_TRUE;
   s.shaderBufferFloat32Atomics = s.atomicFloatExtension && atomicFloat.shaderBufferFloat32Atomics == VK_TRUE;
-  s.shaderBufferFloat32AtomicAdd = s.atomicFloatExtension && atomicFloat.shaderBufferFloat32AtomicAdd == VK_TRUE;
+  s.shaderBufferFloat32AtomicAdd =
+      s.atomicFloatExtension && atomicFloat.shaderBufferFloat32AtomicAdd == VK_TRUE;
   s.portabilitySubset = hasExtension(extensions, "VK_KHR_portability_subset");
 
   info.fp16 = s.shaderFloat16;
@@ -451,7 +462,8 @@ std::shared_ptr<DeviceContext> DeviceContext::create(int index) {
 }
 
 std::shared_ptr<DeviceContext> DeviceContext::wrap(VkInstance instance, VkPhysicalDevice physicalDevice,
-                                                   VkDevice device, VkQueue queue, std::uint32_t queueFamily) {
+                                                   VkDevice device, VkQueue queue,
+                                                   std::uint32_t queueFamily) {
   require(instance != VK_NULL_HANDLE && physicalDevice != VK_NULL_HANDLE && device != VK_NULL_HANDLE &&
               queue != VK_NULL_HANDLE,
           ErrorCode::InvalidArgument, "vulkan: wrap", "every native handle must be set");
@@ -478,7 +490,8 @@ std::shared_ptr<DeviceContext> DeviceContext::wrap(VkInstance instance, VkPhysic
   support.usable = true;
   support.whyNot.clear();
 
-  auto context = std::make_shared<DeviceContext>(Key{}, std::move(borrowed), physicalDevice, std::move(support));
+  auto context =
+      std::make_shared<DeviceContext>(Key{}, std::move(borrowed), physicalDevice, std::move(support));
   context->device_ = device;
   context->ownsDevice_ = false;
   context->queue_ = queue;

@@ -88,8 +88,7 @@ class DeviceContext {
   // Uses the caller's handles and never destroys them. Throws
   // InvalidArgument when queueFamily has no compute support.
   static std::shared_ptr<DeviceContext> wrap(VkInstance instance, VkPhysicalDevice physicalDevice,
-                                             VkDevice device, VkQueue queue,
-                                             std::uint32_t queueFamily);
+                                             VkDevice device, VkQueue queue, std::uint32_t queueFamily);
 
   DeviceContext(Key, Instance instance, VkPhysicalDevice physicalDevice, PhysicalDeviceSupport support);
   ~DeviceContext();

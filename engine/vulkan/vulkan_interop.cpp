@@ -6,9 +6,8 @@
 namespace strand::vulkan {
 
 std::unique_ptr<Backend> wrap(const NativeHandles& handles) {
-  return std::make_unique<VulkanBackend>(DeviceContext::wrap(handles.instance, handles.physicalDevice,
-                                                             handles.device, handles.queue,
-                                                             handles.queueFamilyIndex));
+  return std::make_unique<VulkanBackend>(DeviceContext::wrap(
+      handles.instance, handles.physicalDevice, handles.device, handles.queue, handles.queueFamilyIndex));
 }
 
 }  // namespace strand::vulkan

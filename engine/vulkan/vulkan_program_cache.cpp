@@ -14,11 +14,12 @@ void checkLimits(const DeviceContext& context, const std::string& name, std::arr
                  std::uint32_t bindings, std::uint32_t pushBytes) {
   const VkPhysicalDeviceLimits& limits = context.limits();
   const std::string where = "vulkan: dispatch " + name;
-  require(local[0] >= 1 && local[1] >= 1, ErrorCode::InvalidArgument, where, "local size must be >= 1 on both axes");
+  require(local[0] >= 1 && local[1] >= 1, ErrorCode::InvalidArgument, where,
+          "local size must be >= 1 on both axes");
   require(local[0] <= limits.maxComputeWorkGroupSize[0] && local[1] <= limits.maxComputeWorkGroupSize[1],
           ErrorCode::InvalidArgument, where,
-          "local size " + std::to_string(local[0]) + "x" + std::to_string(local[1]) + " exceeds the device's " +
-              std::to_string(limits.maxComputeWorkGroupSize[0]) + "x" +
+          "local size " + std::to_string(local[0]) + "x" + std::to_string(local[1]) +
+              " exceeds the device's " + std::to_string(limits.maxComputeWorkGroupSize[0]) + "x" +
               std::to_string(limits.maxComputeWorkGroupSize[1]));
   const std::uint64_t invocations = std::uint64_t{local[0]} * local[1];
   require(invocations <= limits.maxComputeWorkGroupInvocations, ErrorCode::InvalidArgument, where,
@@ -58,8 +59,8 @@ const ProgramCache::Shader& ProgramCache::shaderLocked(const std::string& progra
 }
 
 const ComputePipeline& ProgramCache::pipelineLocked(const std::string& program, const std::string& entry,
-                                                    std::array<std::uint32_t, 2> local, std::uint32_t bindings,
-                                                    std::uint32_t pushBytes) {
+                                                    std::array<std::uint32_t, 2> local,
+                                                    std::uint32_t bindings, std::uint32_t pushBytes) {
   const std::string name = program + "/" + entry;
   checkLimits(*context_, name, local, bindings, pushBytes);
   const Key key{program, entry, local[0], local[1], bindings, pushBytes};
@@ -92,7 +93,8 @@ const ComputePipeline& ProgramCache::pipelineLocked(const std::string& program, 
   setInfo.bindingCount = bindings;
   setInfo.pBindings = layoutBindings.data();
   VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
-  check(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout), "vkCreateDescriptorSetLayout", name);
+  check(vkCreateDescriptorSetLayout(device, &setInfo, nullptr, &setLayout), "vkCreateDescriptorSetLayout",
+        name);
   p->setLayout = DescriptorSetLayoutHandle(device, setLayout);
 
   VkPushConstantRange range{};
@@ -130,7 +132,8 @@ const ComputePipeline& ProgramCache::pipelineLocked(const std::string& program, 
   pipelineInfo.stage.pSpecializationInfo = &spec;
   pipelineInfo.layout = layout;
   VkPipeline pipeline = VK_NULL_HANDLE;
-  const VkResult result = vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &pipelineInfo, nullptr, &pipeline);
+  const VkResult result =
+      vkCreateComputePipelines(device, VK_NULL_HANDLE, 1, &pipelineInfo, nullptr, &pipeline);
   if (result != VK_SUCCESS) {
     throw resultError(result, "vkCreateComputePipelines",
                       name + " local " + std::to_string(local[0]) + "x" + std::to_string(local[1]),

@@ -53,7 +53,8 @@ class ProgramCache {
     ShaderModuleHandle module;
     ShaderInterface interface;
   };
-  using Key = std::tuple<std::string, std::string, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>;
+  using Key =
+      std::tuple<std::string, std::string, std::uint32_t, std::uint32_t, std::uint32_t, std::uint32_t>;
 
   const Shader& shaderLocked(const std::string& program, const std::string& entry);
   const ComputePipeline& pipelineLocked(const std::string& program, const std::string& entry,

@@ -60,7 +60,7 @@ ShaderInterface reflectSpirv(const unsigned char* data, std::size_t bytes, const
   std::unordered_map<std::uint32_t, Type> types;
   std::unordered_map<std::uint32_t, std::uint32_t> constants;  // id -> 32-bit value
   std::unordered_map<std::uint32_t, std::uint32_t> binding, set, arrayStride;
-  std::unordered_set<std::uint32_t> bufferBlocks;  // SPIR-V 1.0-1.2 storage buffers
+  std::unordered_set<std::uint32_t> bufferBlocks;                 // SPIR-V 1.0-1.2 storage buffers
   std::unordered_map<std::uint64_t, std::uint32_t> memberOffset;  // (struct << 32 | member) -> offset
   struct Variable {
     std::uint32_t id, pointerType, storage;
@@ -102,7 +102,8 @@ ShaderInterface reflectSpirv(const unsigned char* data, std::size_t bytes, const
           memberOffset[(std::uint64_t{w[1]} << 32) | w[2]] = w[4];
         }
         break;
-      default: break;
+      default:
+        break;
     }
     i += count;
   }
@@ -114,11 +115,14 @@ ShaderInterface reflectSpirv(const unsigned char* data, std::size_t bytes, const
     if (it == types.end()) return 4;
     const Type& t = it->second;
     switch (t.opcode) {
-      case OpTypeBool: return 4;
+      case OpTypeBool:
+        return 4;
       case OpTypeInt:
-      case OpTypeFloat: return t.operands.empty() ? 4 : t.operands[0] / 8;
+      case OpTypeFloat:
+        return t.operands.empty() ? 4 : t.operands[0] / 8;
       case OpTypeVector:
-      case OpTypeMatrix: return t.operands.size() < 2 ? 4 : sizeOf(t.operands[0]) * t.operands[1];
+      case OpTypeMatrix:
+        return t.operands.size() < 2 ? 4 : sizeOf(t.operands[0]) * t.operands[1];
       case OpTypeArray: {
         if (t.operands.size() < 2) return 4;
         const auto length = constants.find(t.operands[1]);
@@ -136,7 +140,8 @@ ShaderInterface reflectSpirv(const unsigned char* data, std::size_t bytes, const
         }
         return end;
       }
-      default: return 4;
+      default:
+        return 4;
     }
   };
   auto pointee = [&](std::uint32_t pointerType) -> std::uint32_t {
@@ -151,7 +156,8 @@ ShaderInterface reflectSpirv(const unsigned char* data, std::size_t bytes, const
       result.pushConstantBytes = std::max(result.pushConstantBytes, sizeOf(pointee(v.pointerType)));
       continue;
     }
-    if (v.storage != StorageUniform && v.storage != StorageStorageBuffer && v.storage != StorageUniformConstant) {
+    if (v.storage != StorageUniform && v.storage != StorageStorageBuffer &&
+        v.storage != StorageUniformConstant) {
       continue;
     }
     if (binding.find(v.id) == binding.end()) continue;
@@ -159,8 +165,8 @@ ShaderInterface reflectSpirv(const unsigned char* data, std::size_t bytes, const
     require(s == 0, ErrorCode::Internal, context,
             "uses descriptor set " + std::to_string(s) + "; the backend binds set 0 only");
     const std::uint32_t block = pointee(v.pointerType);
-    const bool storageBuffer = v.storage == StorageStorageBuffer ||
-                               (v.storage == StorageUniform && bufferBlocks.count(block) != 0);
+    const bool storageBuffer =
+        v.storage == StorageStorageBuffer || (v.storage == StorageUniform && bufferBlocks.count(block) != 0);
     require(storageBuffer, ErrorCode::Internal, context,
             "binding " + std::to_string(binding[v.id]) +
                 " is not a storage buffer; the backend binds storage buffers only");

@@ -2,4 +2,6 @@
 // tests drive the same code.
 #include "strand_host/cli.hpp"
 
-int main(int argc, char** argv) { return strand::host::runCli(argc, argv); }
+int main(int argc, char** argv) {
+  return strand::host::runCli(argc, argv);
+}

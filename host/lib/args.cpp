@@ -68,7 +68,8 @@ std::vector<float> parseFloatList(const std::string& text, const std::string& wh
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     out.push_back(parseFloat(item, what));
     if (comma == std::string::npos) break;
     start = comma + 1;

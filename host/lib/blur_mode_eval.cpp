@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <map>
 
-#include "strand_host/orientation.hpp"
 #include "strand/device.hpp"
 #include "strand/segmentation.hpp"
+#include "strand_host/orientation.hpp"
 #include "strand_host/synthetic_lines.hpp"
 
 namespace strand::host {
@@ -78,8 +78,12 @@ std::vector<BlurEvalRow> evaluateBlurModes() {
   scenes.push_back(lines("straight", {{96.3, 72.2, 0.6, kLineWidth, a}}, false));
   scenes.push_back(circle("curve r=40", 40.0));
   scenes.push_back(circle("curve r=10", 10.0));
-  scenes.push_back(lines("crossing 90deg", {{96.0, 72.0, 0.3, kLineWidth, a}, {96.0, 72.0, 0.3 + kPi / 2, kLineWidth, a}}, true));
-  scenes.push_back(lines("crossing 30deg", {{96.0, 72.0, 0.3, kLineWidth, a}, {96.0, 72.0, 0.3 + kPi / 6, kLineWidth, a}}, true));
+  scenes.push_back(lines("crossing 90deg",
+                         {{96.0, 72.0, 0.3, kLineWidth, a}, {96.0, 72.0, 0.3 + kPi / 2, kLineWidth, a}},
+                         true));
+  scenes.push_back(lines("crossing 30deg",
+                         {{96.0, 72.0, 0.3, kLineWidth, a}, {96.0, 72.0, 0.3 + kPi / 6, kLineWidth, a}},
+                         true));
 
   DeviceRequest req;
   req.backend = "cpu";
@@ -122,9 +126,10 @@ std::vector<BlurEvalRow> evaluateBlurModes() {
           double mean = 0;
           for (double v : e) mean += v;
           mean /= static_cast<double>(e.size());
-          rows.push_back({sc.name, noise, region, m.name, mean,
-                          e[std::min(e.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(e.size())))],
-                          static_cast<int>(e.size())});
+          rows.push_back(
+              {sc.name, noise, region, m.name, mean,
+               e[std::min(e.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(e.size())))],
+               static_cast<int>(e.size())});
         }
       }
     }

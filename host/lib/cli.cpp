@@ -27,10 +27,14 @@ constexpr const char* kUsage =
     "  demo [--input IMAGE] [--out DIR]   segmentation on every backend, with a report\n"
     "  eval-blur [--json]                 direction error of the blur modes on synthetic threads\n"
     "  calibrate-stereo --left GLOB --right GLOB --board WxH --square MM --out rig.yml  two-camera rig\n"
-    "      --pattern chessboard|circles (chessboard)  --min-views N (3)  --max-view-error PX (off)  --alpha A (0)\n"
-    "  calibrate-mirror --image IMG --camera cam.yml --grid WxH --spacing MM --out mirror.yml  planar mirror\n"
-    "      --nominal-distance M (metres; unset: closed-form start)  --nominal-theta DEG (0)  --nominal-phi DEG (45)\n"
-    "      --pattern circles|chessboard (circles)  --mirror-side right|left  --direct-region/--mirror-region x,y,w,h\n"
+    "      --pattern chessboard|circles (chessboard)  --min-views N (3)  --max-view-error PX (off)  --alpha "
+    "A (0)\n"
+    "  calibrate-mirror --image IMG --camera cam.yml --grid WxH --spacing MM --out mirror.yml  planar "
+    "mirror\n"
+    "      --nominal-distance M (metres; unset: closed-form start)  --nominal-theta DEG (0)  --nominal-phi "
+    "DEG (45)\n"
+    "      --pattern circles|chessboard (circles)  --mirror-side right|left  --direct-region/--mirror-region "
+    "x,y,w,h\n"
     "      --solver lm|gn (lm)  --step-scale L (1)  --max-iterations N (100)  --fixed-pose\n"
     "  flow FRAME1 FRAME2 OUT.flo [options]  dense Brox 2004 optical flow (u right, v down)\n"
     "      --backend cpu|vulkan|opencl|auto  --device NAME|#INDEX  --visualize OUT.png (colour wheel)\n"
@@ -43,7 +47,8 @@ constexpr const char* kUsage =
     "  motion-segment FRAME1 FRAME2 OUT_MASK.png [options]  tissue-motion needle localisation (Chen 4.1.3)\n"
     "      --direction dx,dy (unset: undirected)  --lambda L (1.5)  --k K (2)\n"
     "      --previous MASK.png  --temporal-alpha A (3)  --flow-out F.tif  --residual-out F.tif  --json\n"
-    "      flow options as for flow (--alpha is the flow smoothness; the temporal prior is --temporal-alpha)\n"
+    "      flow options as for flow (--alpha is the flow smoothness; the temporal prior is "
+    "--temporal-alpha)\n"
     "      --backend cpu|vulkan|opencl|auto  --device NAME|#INDEX  --fallback  --channel -1|0|1|2\n"
     "\n"
     "exit codes: 0 ok, 2 bad input (one-line error), 1 internal failure\n";
@@ -59,7 +64,8 @@ std::string oneLine(std::string s) {
 }  // namespace
 
 int runCli(int argc, char** argv) {
-  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+      !std::strcmp(argv[1], "help")) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }

@@ -25,17 +25,19 @@ std::string required(const Args& args, const std::string& name) {
 cv::Rect parseRect(const std::string& text, const std::string& what) {
   const auto v = parseFloatList(text, what);
   require(v.size() == 4, ErrorCode::InvalidArgument, what, "expected x,y,w,h, got '" + text + "'");
-  for (float f : v) require(f == std::floor(f), ErrorCode::InvalidArgument, what, "expected integers, got '" + text + "'");
+  for (float f : v)
+    require(f == std::floor(f), ErrorCode::InvalidArgument, what, "expected integers, got '" + text + "'");
   return {int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
 }  // namespace
 
 int cmdCalibrateMirror(int argc, char** argv) {
-  Args args(argc, argv, 2,
-            {"image", "camera", "grid", "spacing", "pattern", "nominal-distance", "nominal-theta", "nominal-phi", "out",
-             "direct-region", "mirror-region", "mirror-side", "solver", "step-scale", "max-iterations"},
-            {"fixed-pose"});
+  Args args(
+      argc, argv, 2,
+      {"image", "camera", "grid", "spacing", "pattern", "nominal-distance", "nominal-theta", "nominal-phi",
+       "out", "direct-region", "mirror-region", "mirror-side", "solver", "step-scale", "max-iterations"},
+      {"fixed-pose"});
   require(args.positional().empty(), ErrorCode::InvalidArgument, "calibrate-mirror",
           "unexpected argument '" + (args.positional().empty() ? std::string() : args.positional()[0]) + "'");
   geometry::PatternSpec pattern;
@@ -52,11 +54,13 @@ int cmdCalibrateMirror(int argc, char** argv) {
   const cv::Mat frame = cv::imread(imagePath, cv::IMREAD_GRAYSCALE);
   require(!frame.empty(), ErrorCode::Io, imagePath, "cannot read image (unknown format or corrupt file)");
   require(frame.cols == camera.width && frame.rows == camera.height, ErrorCode::InvalidArgument, imagePath,
-          "image is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + " but the camera was calibrated at " +
-              std::to_string(camera.width) + "x" + std::to_string(camera.height));
+          "image is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
+              " but the camera was calibrated at " + std::to_string(camera.width) + "x" +
+              std::to_string(camera.height));
 
   const std::string side = args.value("mirror-side", "right");
-  require(side == "right" || side == "left", ErrorCode::InvalidArgument, "--mirror-side", "expected right or left");
+  require(side == "right" || side == "left", ErrorCode::InvalidArgument, "--mirror-side",
+          "expected right or left");
   geometry::ViewRegions regions = geometry::defaultRegions(frame.size(), side == "right");
   if (auto r = args.value("direct-region")) regions.direct = parseRect(*r, "--direct-region");
   if (auto r = args.value("mirror-region")) regions.mirror = parseRect(*r, "--mirror-region");
@@ -74,7 +78,8 @@ int cmdCalibrateMirror(int argc, char** argv) {
   geometry::MirrorCalibrationOptions options;
   const std::string solver = args.value("solver", "lm");
   require(solver == "lm" || solver == "gn", ErrorCode::InvalidArgument, "--solver", "expected lm or gn");
-  options.solver = solver == "lm" ? geometry::MirrorSolver::LevenbergMarquardt : geometry::MirrorSolver::GaussNewton;
+  options.solver =
+      solver == "lm" ? geometry::MirrorSolver::LevenbergMarquardt : geometry::MirrorSolver::GaussNewton;
   options.stepScale = args.number("step-scale", 1.0f);
   options.maxIterations = args.integer("max-iterations", options.maxIterations);
   options.refinePose = !args.flag("fixed-pose");
@@ -92,19 +97,22 @@ int cmdCalibrateMirror(int argc, char** argv) {
   }
 
   int labelling = 0;
-  const auto c = geometry::calibrateMirrorFromGrid(camera, pattern, direct, mirrored, nominal, options, &labelling);
+  const auto c =
+      geometry::calibrateMirrorFromGrid(camera, pattern, direct, mirrored, nominal, options, &labelling);
   std::printf("calibrate-mirror: %s %dx%d found directly and in the mirror (mirror labelling %d)\n",
               geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, labelling);
   std::printf("start (%s): theta %.4f deg, phi %.4f deg, r %.3f mm\n", nominal ? "nominal" : "closed form",
               c.initial.theta / kDeg, c.initial.phi / kDeg, c.initial.r);
-  std::printf("mirror: theta %.5f deg (+- %.5f), phi %.5f deg (+- %.5f), d %.4f mm (+- %.4f)\n", c.params.theta / kDeg,
-              c.stdDev(0) / kDeg, c.params.phi / kDeg, c.stdDev(1) / kDeg, c.distance, c.stdDev(2));
+  std::printf("mirror: theta %.5f deg (+- %.5f), phi %.5f deg (+- %.5f), d %.4f mm (+- %.4f)\n",
+              c.params.theta / kDeg, c.stdDev(0) / kDeg, c.params.phi / kDeg, c.stdDev(1) / kDeg, c.distance,
+              c.stdDev(2));
   std::printf("normal: (%.6f, %.6f, %.6f)\n", c.normal.x(), c.normal.y(), c.normal.z());
   std::printf("residual: direct %.4f px, mirror %.4f px RMS; %d iterations, %s\n", c.rmsDirect, c.rmsMirror,
               c.iterations, c.converged ? "converged" : "NOT converged");
   require(c.converged, ErrorCode::InvalidArgument, "calibrate-mirror",
           "did not converge in " + std::to_string(c.iterations) +
-              " iterations (try --solver lm, a smaller --step-scale, or a closer --nominal-distance); nothing written");
+              " iterations (try --solver lm, a smaller --step-scale, or a closer --nominal-distance); "
+              "nothing written");
   geometry::MirrorFile file;
   file.params = c.params;
   file.rmsDirect = c.rmsDirect;

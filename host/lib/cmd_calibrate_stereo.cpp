@@ -2,8 +2,8 @@
 // written as OpenCV FileStorage YAML (geometry/rig_io.hpp).
 #include <algorithm>
 #include <cstdio>
-#include <tuple>
 #include <opencv2/core.hpp>
+#include <tuple>
 
 #include "strand/error.hpp"
 #include "strand_host/commands.hpp"
@@ -36,7 +36,8 @@ std::string required(const Args& args, const std::string& name) {
 
 int cmdCalibrateStereo(int argc, char** argv) {
   Args args(argc, argv, 2,
-            {"left", "right", "board", "square", "pattern", "out", "min-views", "max-view-error", "alpha"}, {});
+            {"left", "right", "board", "square", "pattern", "out", "min-views", "max-view-error", "alpha"},
+            {});
   require(args.positional().empty(), ErrorCode::InvalidArgument, "calibrate-stereo",
           "unexpected argument '" + (args.positional().empty() ? std::string() : args.positional()[0]) + "'");
   geometry::PatternSpec pattern;
@@ -60,25 +61,30 @@ int cmdCalibrateStereo(int argc, char** argv) {
 
   const auto res = geometry::calibrateStereoFiles(left, right, pattern, options);
   std::printf("calibrate-stereo: %zu image pairs, %d used, %zu rejected (%s %dx%d, %g mm)\n", left.size(),
-              res.usedViews, left.size() - static_cast<std::size_t>(res.usedViews), geometry::toString(pattern.kind),
-              pattern.grid.width, pattern.grid.height, pattern.spacing);
+              res.usedViews, left.size() - static_cast<std::size_t>(res.usedViews),
+              geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, pattern.spacing);
   for (const auto& v : res.views) {
     if (!v.used) std::printf("  rejected: %s + %s: %s\n", v.left.c_str(), v.right.c_str(), v.reason.c_str());
   }
   std::printf("  %-5s %9s %9s  images\n", "view", "left px", "right px");
   int k = 0;
   for (const auto& v : res.views) {
-    if (v.used) std::printf("  %-5d %9.4f %9.4f  %s + %s\n", k++, v.rmsLeft, v.rmsRight, v.left.c_str(), v.right.c_str());
+    if (v.used)
+      std::printf("  %-5d %9.4f %9.4f  %s + %s\n", k++, v.rmsLeft, v.rmsRight, v.left.c_str(),
+                  v.right.c_str());
   }
   const auto& rig = res.rig;
   std::printf("overall RMS reprojection error: %.4f px\n", res.rms);
-  for (const auto& [name, c, sd] : {std::tuple{"left: ", &rig.left, &res.stdLeft}, std::tuple{"right:", &rig.right, &res.stdRight}}) {
-    std::printf("%s fx %.3f (+- %.3f) fy %.3f (+- %.3f) cx %.3f (+- %.3f) cy %.3f (+- %.3f); k1 %.5f k2 %.5f p1 %.6f p2 %.6f k3 %.5f\n",
-                name, c->K(0, 0), (*sd)[0], c->K(1, 1), (*sd)[1], c->K(0, 2), (*sd)[2], c->K(1, 2), (*sd)[3],
-                c->distortion[0], c->distortion[1], c->distortion[2], c->distortion[3], c->distortion[4]);
+  for (const auto& [name, c, sd] :
+       {std::tuple{"left: ", &rig.left, &res.stdLeft}, std::tuple{"right:", &rig.right, &res.stdRight}}) {
+    std::printf(
+        "%s fx %.3f (+- %.3f) fy %.3f (+- %.3f) cx %.3f (+- %.3f) cy %.3f (+- %.3f); k1 %.5f k2 %.5f p1 %.6f "
+        "p2 %.6f k3 %.5f\n",
+        name, c->K(0, 0), (*sd)[0], c->K(1, 1), (*sd)[1], c->K(0, 2), (*sd)[2], c->K(1, 2), (*sd)[3],
+        c->distortion[0], c->distortion[1], c->distortion[2], c->distortion[3], c->distortion[4]);
   }
-  std::printf("baseline T = (%.4f, %.4f, %.4f) mm, |T| = %.4f mm\n", rig.rightFromLeft.t.x(), rig.rightFromLeft.t.y(),
-              rig.rightFromLeft.t.z(), rig.rightFromLeft.t.norm());
+  std::printf("baseline T = (%.4f, %.4f, %.4f) mm, |T| = %.4f mm\n", rig.rightFromLeft.t.x(),
+              rig.rightFromLeft.t.y(), rig.rightFromLeft.t.z(), rig.rightFromLeft.t.norm());
   geometry::writeRig(out, rig);
   std::printf("wrote %s\n", out.c_str());
   return 0;

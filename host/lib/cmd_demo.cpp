@@ -115,10 +115,11 @@ int cmdDemo(int argc, char** argv) {
     const Image& d = run.result.outputs.at("direction");
     for (int y = 0; y < v.height(); ++y) {
       for (int x = 0; x < v.width(); ++x) {
-        run.maxDvRel = std::max(run.maxDvRel, static_cast<double>(std::fabs(v.at(x, y) - refV.at(x, y)) / vmax));
+        run.maxDvRel =
+            std::max(run.maxDvRel, static_cast<double>(std::fabs(v.at(x, y) - refV.at(x, y)) / vmax));
         if (refV.at(x, y) > 0.01f * vmax) {
-          run.maxDirDeg = std::max(run.maxDirDeg, orientationErrorDeg(refD.at(x, y, 0), refD.at(x, y, 1), d.at(x, y, 0),
-                                                                 d.at(x, y, 1)));
+          run.maxDirDeg = std::max(run.maxDirDeg, orientationErrorDeg(refD.at(x, y, 0), refD.at(x, y, 1),
+                                                                      d.at(x, y, 0), d.at(x, y, 1)));
         }
       }
     }
@@ -131,10 +132,12 @@ int cmdDemo(int argc, char** argv) {
   std::string md = "# strand demo report\n\nInput: " + source + ", " + std::to_string(grey.width()) + "x" +
                    std::to_string(grey.height()) +
                    ". Frangi with sigmas 1.5, 2, 3 (dark ridges), sign-aware blur sigma 1.5.\n"
-                   "Median of " + std::to_string(frames) +
+                   "Median of " +
+                   std::to_string(frames) +
                    " frames after 2 warm-up frames, 2 frames in flight. Device times per stage; latency is "
                    "submit-to-results wall time.\n\n"
-                   "| backend | device | frangi ms | blur ms | latency median ms | latency p90 ms | max dV / max V vs cpu | "
+                   "| backend | device | frangi ms | blur ms | latency median ms | latency p90 ms | max dV / "
+                   "max V vs cpu | "
                    "max direction diff (deg) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& run : runs) {
     Json j = Json::object();
@@ -148,14 +151,15 @@ int cmdDemo(int argc, char** argv) {
         .set("max_direction_diff_deg", run.maxDirDeg);
     list.push(std::move(j));
     char row[512];
-    std::snprintf(row, sizeof row, "| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2e | %.4f |\n", run.backend.c_str(),
-                  run.device.c_str(), run.frangiMs, run.blurMs, run.latencyMedian, run.latencyP90, run.maxDvRel,
-                  run.maxDirDeg);
+    std::snprintf(row, sizeof row, "| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2e | %.4f |\n",
+                  run.backend.c_str(), run.device.c_str(), run.frangiMs, run.blurMs, run.latencyMedian,
+                  run.latencyP90, run.maxDvRel, run.maxDirDeg);
     md += row;
   }
   report.set("runs", std::move(list));
-  md += "\nFiles: `<backend>_vesselness.tif` (V), `<backend>_direction.tif` (blurred V'), "
-        "`<backend>_direction.png` (hue = orientation, brightness = magnitude).\n";
+  md +=
+      "\nFiles: `<backend>_vesselness.tif` (V), `<backend>_direction.tif` (blurred V'), "
+      "`<backend>_direction.png` (hue = orientation, brightness = magnitude).\n";
   std::ofstream((outDir / "report.md").string()) << md;
   std::ofstream((outDir / "report.json").string()) << report.dump(2) << "\n";
   std::printf("\n%s\nwritten to %s/\n", md.c_str(), outDir.string().c_str());

@@ -9,7 +9,8 @@
 namespace strand::host {
 
 int cmdFrangi(int argc, char** argv) {
-  Args args(argc, argv, 2, merge({kBackendOptions, kFrangiOptions, {"direction", "scale-out"}}), kFrangiFlags);
+  Args args(argc, argv, 2, merge({kBackendOptions, kFrangiOptions, {"direction", "scale-out"}}),
+            kFrangiFlags);
   require(args.positional().size() == 2, ErrorCode::InvalidArgument, "frangi",
           "expected INPUT and OUTPUT (strand frangi INPUT OUTPUT.tif [options])");
   const std::string input = args.positional()[0], output = args.positional()[1];
@@ -18,10 +19,13 @@ int cmdFrangi(int argc, char** argv) {
   GreyOptions grey;
   grey.channel = args.integer("channel", -1);
   // Check the outputs before the work, so a typo costs nothing.
-  for (const auto& out : {std::optional<std::string>(output), args.value("direction"), args.value("scale-out")}) {
+  for (const auto& out :
+       {std::optional<std::string>(output), args.value("direction"), args.value("scale-out")}) {
     if (!out) continue;
-    const auto ext = out->substr(out->find_last_of('.') == std::string::npos ? out->size() : out->find_last_of('.'));
-    require(ext == ".tif" || ext == ".tiff", ErrorCode::InvalidArgument, *out, "outputs must be .tif or .tiff files");
+    const auto ext =
+        out->substr(out->find_last_of('.') == std::string::npos ? out->size() : out->find_last_of('.'));
+    require(ext == ".tif" || ext == ".tiff", ErrorCode::InvalidArgument, *out,
+            "outputs must be .tif or .tiff files");
   }
   const Image img = readGrey(input, grey);
   params.validate(img.width(), img.height());

@@ -39,8 +39,9 @@ int cmdInfo(int argc, char** argv) {
       std::snprintf(line, sizeof line,
                     "  #%d %s [%s]\n     driver: %s | api: %s\n     subgroup %u, fp16 %s, fp64 %s, "
                     "float atomics %s, %u CUs, %.0f MiB, shared %u B, max group %u\n",
-                    d.index, d.name.c_str(), toString(d.type), d.driver.c_str(), d.api.c_str(), d.subgroupSize,
-                    d.fp16 ? "yes" : "no", d.fp64 ? "yes" : "no", d.floatAtomics ? "yes" : "no", d.computeUnits,
+                    d.index, d.name.c_str(), toString(d.type), d.driver.c_str(), d.api.c_str(),
+                    d.subgroupSize, d.fp16 ? "yes" : "no", d.fp64 ? "yes" : "no",
+                    d.floatAtomics ? "yes" : "no", d.computeUnits,
                     static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0), d.sharedMemoryBytes,
                     d.maxWorkgroupInvocations);
       text += line;

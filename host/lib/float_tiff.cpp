@@ -35,7 +35,8 @@ void writeFloatTiffFile(const std::string& path, const Image& image) {
   require(image.channels() == 1 || image.channels() == 2, ErrorCode::InvalidImage, path,
           "float TIFF output takes 1 or 2 channels, got " + std::to_string(image.channels()));
   TiffHandle t(TIFFOpen(path.c_str(), "w"));
-  require(t != nullptr, ErrorCode::Io, path, "cannot open for writing (check the directory exists and is writable)");
+  require(t != nullptr, ErrorCode::Io, path,
+          "cannot open for writing (check the directory exists and is writable)");
   const auto spp = static_cast<std::uint16_t>(image.channels());
   bool ok = TIFFSetField(t.get(), TIFFTAG_IMAGEWIDTH, static_cast<std::uint32_t>(image.width())) &&
             TIFFSetField(t.get(), TIFFTAG_IMAGELENGTH, static_cast<std::uint32_t>(image.height())) &&
@@ -52,8 +53,9 @@ void writeFloatTiffFile(const std::string& path, const Image& image) {
   }
   require(ok, ErrorCode::Io, path, "cannot set the TIFF header fields");
   for (int y = 0; y < image.height(); ++y) {
-    require(TIFFWriteScanline(t.get(), const_cast<float*>(image.row(y)), static_cast<std::uint32_t>(y), 0) == 1,
-            ErrorCode::Io, path, "write failed at row " + std::to_string(y) + " (disk full?)");
+    require(
+        TIFFWriteScanline(t.get(), const_cast<float*>(image.row(y)), static_cast<std::uint32_t>(y), 0) == 1,
+        ErrorCode::Io, path, "write failed at row " + std::to_string(y) + " (disk full?)");
   }
   require(TIFFFlush(t.get()) == 1, ErrorCode::Io, path, "flush failed (disk full?)");
 }
@@ -71,7 +73,8 @@ Image readFloatTiffFile(const std::string& path) {
   TIFFGetFieldDefaulted(t.get(), TIFFTAG_SAMPLEFORMAT, &fmt);
   TIFFGetFieldDefaulted(t.get(), TIFFTAG_PLANARCONFIG, &planar);
   require(bps == 32 && fmt == SAMPLEFORMAT_IEEEFP, ErrorCode::Io, path, "not a 32-bit float TIFF");
-  require(spp == 1 || spp == 2, ErrorCode::Io, path, "expected 1 or 2 samples per pixel, got " + std::to_string(spp));
+  require(spp == 1 || spp == 2, ErrorCode::Io, path,
+          "expected 1 or 2 samples per pixel, got " + std::to_string(spp));
   require(planar == PLANARCONFIG_CONTIG, ErrorCode::Io, path, "planar TIFF layouts are not supported");
   require(w > 0 && h > 0 && w < 65536 && h < 65536, ErrorCode::Io, path, "implausible image size");
   require(TIFFScanlineSize64(t.get()) == static_cast<tmsize_t>(w) * spp * 4, ErrorCode::Io, path,

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "strand_host/orientation.hpp"
 #include "strand/segmentation.hpp"
+#include "strand_host/orientation.hpp"
 #include "strand_host/synthetic_lines.hpp"
 
 namespace strand::host {
@@ -56,7 +56,8 @@ std::string fmt(const char* format, double v) {
 
 ErrorStats straightLineDirection(Backend& backend, double width) {
   std::vector<double> errs;
-  const FrangiParams bright = single(std::sqrt(2.0) * width), dark = single(std::sqrt(2.0) * width, Polarity::Dark);
+  const FrangiParams bright = single(std::sqrt(2.0) * width),
+                     dark = single(std::sqrt(2.0) * width, Polarity::Dark);
   const int margin = FrangiParams::radiusFor(bright.sigmas[0]) + 1;
   for (int a = 0; a < 24; ++a) {
     for (double amp : {0.4, -0.4}) {
@@ -114,7 +115,8 @@ ErrorStats circleDirection(Backend& backend, double radius) {
     for (int x = 0; x < kW; ++x) {
       const double d = std::hypot(x - cx, y - cy);
       if (std::fabs(d - radius) > 0.5) continue;
-      errs.push_back(orientationErrorDeg(r.direction.at(x, y, 0), r.direction.at(x, y, 1), -(y - cy) / d, (x - cx) / d));
+      errs.push_back(
+          orientationErrorDeg(r.direction.at(x, y, 0), r.direction.at(x, y, 1), -(y - cy) / d, (x - cx) / d));
     }
   }
   return summarize(errs);
@@ -128,7 +130,8 @@ ErrorStats crossingDirection(Backend& backend, double angleDeg) {
   ErrorStats worst;
   for (const auto& l : {a, b}) {
     std::vector<double> errs;
-    centreErrors(r, l, FrangiParams::radiusFor(static_cast<float>(sigma)) + 1, errs, 64.0, 48.0, 6 * sigma + 3 * 1.5);
+    centreErrors(r, l, FrangiParams::radiusFor(static_cast<float>(sigma)) + 1, errs, 64.0, 48.0,
+                 6 * sigma + 3 * 1.5);
     const ErrorStats s = summarize(errs);
     if (worst.pixels == 0 || s.maxDeg > worst.maxDeg) worst = s;
   }
@@ -153,14 +156,16 @@ std::vector<AccuracyRow> frangiAccuracyReport(Backend& backend) {
                     "max error (deg)", s.maxDeg, 0.5});
   }
   for (double w : {1.5, 2.5}) {
-    rows.push_back({"peak position", "w=" + fmt("%.1f", w) + ", 12 angles",
-                    "worst offset (px)", peakOffset(backend, w), 0.1});
+    rows.push_back({"peak position", "w=" + fmt("%.1f", w) + ", 12 angles", "worst offset (px)",
+                    peakOffset(backend, w), 0.1});
   }
   for (double w : {1.0, 1.5, 2.0, 3.0}) {
-    rows.push_back({"winning scale", "w=" + fmt("%.1f", w) + ", expected sqrt(2) w = " + fmt("%.2f", std::sqrt(2.0) * w),
+    rows.push_back({"winning scale",
+                    "w=" + fmt("%.1f", w) + ", expected sqrt(2) w = " + fmt("%.2f", std::sqrt(2.0) * w),
                     "winning sigma", winningSigma(backend, w), 0.26});
   }
-  rows.push_back({"circle r=30, direction", "w=1.8, sigma 2.5", "max error (deg)", circleDirection(backend, 30.0).maxDeg, 0.5});
+  rows.push_back({"circle r=30, direction", "w=1.8, sigma 2.5", "max error (deg)",
+                  circleDirection(backend, 30.0).maxDeg, 0.5});
   for (double a : {70.0, 90.0}) {
     rows.push_back({"crossing, direction away from crossing", fmt("%.0f", a) + " deg, w=1.5",
                     "max error (deg)", crossingDirection(backend, a).maxDeg, 0.5});
@@ -180,11 +185,12 @@ std::string accuracyTable(const std::vector<AccuracyRow>& rows) {
   for (const auto& r : rows) {
     char line[320];
     if (r.bound > 0) {
-      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | %s%.2f |\n", r.test.c_str(), r.setting.c_str(),
-                    r.metric.c_str(), r.value, r.metric == "winning sigma" ? "+/- " : "<= ", r.bound);
+      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | %s%.2f |\n", r.test.c_str(),
+                    r.setting.c_str(), r.metric.c_str(), r.value,
+                    r.metric == "winning sigma" ? "+/- " : "<= ", r.bound);
     } else {
-      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | (reported) |\n", r.test.c_str(), r.setting.c_str(),
-                    r.metric.c_str(), r.value);
+      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | (reported) |\n", r.test.c_str(),
+                    r.setting.c_str(), r.metric.c_str(), r.value);
     }
     out += line;
   }
@@ -195,7 +201,11 @@ Json accuracyJson(const std::vector<AccuracyRow>& rows) {
   Json a = Json::array();
   for (const auto& r : rows) {
     Json j = Json::object();
-    j.set("test", r.test).set("setting", r.setting).set("metric", r.metric).set("value", r.value).set("bound", r.bound);
+    j.set("test", r.test)
+        .set("setting", r.setting)
+        .set("metric", r.metric)
+        .set("value", r.value)
+        .set("bound", r.bound);
     a.push(std::move(j));
   }
   return a;

@@ -99,7 +99,9 @@ Eigen::Vector2d projectPixel(const View& view, const Eigen::Vector3d& X, Matrix2
   return uv;
 }
 
-Eigen::Vector3d viewCentre(const View& view) { return -view.pose.R.transpose() * view.pose.t; }
+Eigen::Vector3d viewCentre(const View& view) {
+  return -view.pose.R.transpose() * view.pose.t;
+}
 
 Eigen::Vector3d pixelRay(const View& view, const Eigen::Vector2d& uv) {
   const Eigen::Vector2d xy = pixelToNormalized(view.camera, uv);
@@ -117,8 +119,8 @@ void validateIntrinsics(const Intrinsics& camera, const std::string& what) {
   require(K.allFinite(), ErrorCode::InvalidArgument, what, "camera matrix is not finite");
   require(K(0, 0) > 0 && K(1, 1) > 0, ErrorCode::InvalidArgument, what,
           "camera matrix is singular (fx and fy must be > 0)");
-  require(K(1, 0) == 0 && K(2, 0) == 0 && K(2, 1) == 0 && std::abs(K(2, 2) - 1) < 1e-12, ErrorCode::InvalidArgument,
-          what, "camera matrix must be upper triangular with K(2,2) = 1");
+  require(K(1, 0) == 0 && K(2, 0) == 0 && K(2, 1) == 0 && std::abs(K(2, 2) - 1) < 1e-12,
+          ErrorCode::InvalidArgument, what, "camera matrix must be upper triangular with K(2,2) = 1");
   for (double c : camera.distortion) {
     require(std::isfinite(c), ErrorCode::InvalidArgument, what, "distortion coefficients are not finite");
   }
@@ -141,17 +143,24 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return S;
 }
 
-Eigen::Matrix3d essentialMatrix(const Pose& rightFromLeft) { return skew(rightFromLeft.t) * rightFromLeft.R; }
+Eigen::Matrix3d essentialMatrix(const Pose& rightFromLeft) {
+  return skew(rightFromLeft.t) * rightFromLeft.R;
+}
 
-Eigen::Matrix3d fundamentalMatrix(const Intrinsics& left, const Intrinsics& right, const Pose& rightFromLeft) {
+Eigen::Matrix3d fundamentalMatrix(const Intrinsics& left, const Intrinsics& right,
+                                  const Pose& rightFromLeft) {
   const Eigen::Matrix3d F = right.K.inverse().transpose() * essentialMatrix(rightFromLeft) * left.K.inverse();
   const double n = F.norm();
   require(n > 0, ErrorCode::InvalidArgument, "fundamental matrix", "zero baseline: F is undefined");
   return F / n;
 }
 
-View leftView(const StereoRig& rig) { return View{rig.left, Pose{}}; }
-View rightView(const StereoRig& rig) { return View{rig.right, rig.rightFromLeft}; }
+View leftView(const StereoRig& rig) {
+  return View{rig.left, Pose{}};
+}
+View rightView(const StereoRig& rig) {
+  return View{rig.right, rig.rightFromLeft};
+}
 
 void updateEpipolar(StereoRig& rig) {
   rig.E = essentialMatrix(rig.rightFromLeft);

@@ -82,7 +82,8 @@ Eigen::Vector3d closestToOrigin(const Eigen::Vector3d& l) {
 }
 
 void requireFinite(const Eigen::Vector2d& p, const char* which) {
-  require(p.allFinite(), ErrorCode::InvalidArgument, "epipolar matching", std::string(which) + " point is not finite");
+  require(p.allFinite(), ErrorCode::InvalidArgument, "epipolar matching",
+          std::string(which) + " point is not finite");
 }
 
 }  // namespace
@@ -101,7 +102,8 @@ Eigen::Matrix3d checkedFundamental(const Eigen::Matrix3d& F) {
   return svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
 }
 
-CorrectedMatch correctMatch(const Eigen::Matrix3d& Fin, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) {
+CorrectedMatch correctMatch(const Eigen::Matrix3d& Fin, const Eigen::Vector2d& x1,
+                            const Eigen::Vector2d& x2) {
   requireFinite(x1, "left");
   requireFinite(x2, "right");
   const Eigen::Matrix3d F = checkedFundamental(Fin);
@@ -170,8 +172,8 @@ CorrectedMatch correctMatch(const Eigen::Matrix3d& Fin, const Eigen::Vector2d& x
   }
   const Eigen::Vector3d h1 = T1inv * R1.transpose() * closestToOrigin(l1);
   const Eigen::Vector3d h2 = T2inv * R2.transpose() * closestToOrigin(l2);
-  require(h1.z() != 0 && h2.z() != 0 && h1.allFinite() && h2.allFinite(), ErrorCode::Internal, "epipolar matching",
-          "corrected point at infinity");
+  require(h1.z() != 0 && h2.z() != 0 && h1.allFinite() && h2.allFinite(), ErrorCode::Internal,
+          "epipolar matching", "corrected point at infinity");
   m.left = h1.head<2>() / h1.z();
   m.right = h2.head<2>() / h2.z();
   m.distanceLeft = (m.left - x1).norm();
@@ -204,7 +206,8 @@ bool isEpipolarMatch(const Eigen::Matrix3d& F, const Eigen::Vector2d& left, cons
 Eigen::Vector3d epipolarLineRight(const Eigen::Matrix3d& F, const Eigen::Vector2d& left) {
   const Eigen::Vector3d l = checkedFundamental(F) * left.homogeneous();
   const double n = std::hypot(l.x(), l.y());
-  require(n > 0, ErrorCode::InvalidArgument, "epipolar line", "the left point is the epipole: its line is undefined");
+  require(n > 0, ErrorCode::InvalidArgument, "epipolar line",
+          "the left point is the epipole: its line is undefined");
   return l / n;
 }
 

@@ -25,7 +25,8 @@ MirrorParams mirrorParamsFromPlane(const Eigen::Vector3d& nIn, double d) {
   require(len > 0, ErrorCode::InvalidArgument, "mirror", "mirror normal is zero");
   Eigen::Vector3d n = nIn / len;
   d /= len;
-  require(d != 0, ErrorCode::InvalidArgument, "mirror", "mirror plane passes through the camera centre (d = 0)");
+  require(d != 0, ErrorCode::InvalidArgument, "mirror",
+          "mirror plane passes through the camera centre (d = 0)");
   if (d < 0) {
     n = -n;
     d = -d;
@@ -70,7 +71,9 @@ View virtualView(const Intrinsics& camera, const Eigen::Matrix4d& G) {
   return v;
 }
 
-View virtualView(const Intrinsics& camera, const MirrorParams& x) { return virtualView(camera, mirrorTransform(x)); }
+View virtualView(const Intrinsics& camera, const MirrorParams& x) {
+  return virtualView(camera, mirrorTransform(x));
+}
 
 Eigen::Vector2d projectMirrored(const Intrinsics& camera, const MirrorParams& x, const Eigen::Vector3d& X,
                                 Matrix23d* dUvdParams, Matrix23d* dUvdX) {
@@ -96,12 +99,13 @@ ViewRegions defaultRegions(cv::Size frame, bool mirrorOnRight) {
 
 void validateRegions(const ViewRegions& regions, cv::Size frame) {
   const cv::Rect all(0, 0, frame.width, frame.height);
-  for (const auto& [rect, name] : {std::pair{regions.direct, "direct region"}, std::pair{regions.mirror, "mirror region"}}) {
+  for (const auto& [rect, name] :
+       {std::pair{regions.direct, "direct region"}, std::pair{regions.mirror, "mirror region"}}) {
     require(rect.width > 0 && rect.height > 0, ErrorCode::InvalidArgument, name, "region is empty");
     require((rect & all) == rect, ErrorCode::InvalidArgument, name,
-            "region " + std::to_string(rect.x) + "," + std::to_string(rect.y) + "," + std::to_string(rect.width) + "," +
-                std::to_string(rect.height) + " is not inside the " + std::to_string(frame.width) + "x" +
-                std::to_string(frame.height) + " frame");
+            "region " + std::to_string(rect.x) + "," + std::to_string(rect.y) + "," +
+                std::to_string(rect.width) + "," + std::to_string(rect.height) + " is not inside the " +
+                std::to_string(frame.width) + "x" + std::to_string(frame.height) + " frame");
   }
   require((regions.direct & regions.mirror).area() == 0, ErrorCode::InvalidArgument, "view regions",
           "the direct and mirror regions overlap");
@@ -138,8 +142,8 @@ TriangulatedPoint reconstructCatadioptric(const Intrinsics& camera, const Mirror
                                           const TriangulationOptions& options) {
   require(mirror.r > 0 && std::isfinite(mirror.r) && std::isfinite(mirror.theta) && std::isfinite(mirror.phi),
           ErrorCode::InvalidArgument, "mirror", "mirror parameters must be finite with r > 0");
-  return triangulate(std::vector<View>{View{camera, Pose{}}, virtualView(camera, mirror)}, {uvDirect, uvMirror},
-                     options);
+  return triangulate(std::vector<View>{View{camera, Pose{}}, virtualView(camera, mirror)},
+                     {uvDirect, uvMirror}, options);
 }
 
 }  // namespace strand::geometry

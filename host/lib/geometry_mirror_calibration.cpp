@@ -17,15 +17,17 @@ constexpr const char* kCtx = "mirror calibration";
 void checkInputs(const Intrinsics& camera, const std::vector<Eigen::Vector3d>& pattern,
                  const std::vector<Eigen::Vector2d>& direct, const std::vector<Eigen::Vector2d>& mirrored) {
   validateIntrinsics(camera, "camera");
-  require(direct.size() == pattern.size() && mirrored.size() == pattern.size(), ErrorCode::InvalidArgument, kCtx,
-          std::to_string(pattern.size()) + " pattern points but " + std::to_string(direct.size()) + " direct and " +
-              std::to_string(mirrored.size()) + " mirrored detections");
+  require(direct.size() == pattern.size() && mirrored.size() == pattern.size(), ErrorCode::InvalidArgument,
+          kCtx,
+          std::to_string(pattern.size()) + " pattern points but " + std::to_string(direct.size()) +
+              " direct and " + std::to_string(mirrored.size()) + " mirrored detections");
   require(pattern.size() >= 4, ErrorCode::InvalidArgument, kCtx,
-          "too few pattern detections: " + std::to_string(pattern.size()) + " points (need at least 4 seen both directly "
-                                                                            "and in the mirror)");
+          "too few pattern detections: " + std::to_string(pattern.size()) +
+              " points (need at least 4 seen both directly "
+              "and in the mirror)");
   for (std::size_t i = 0; i < pattern.size(); ++i) {
-    require(pattern[i].allFinite() && direct[i].allFinite() && mirrored[i].allFinite(), ErrorCode::InvalidArgument,
-            kCtx, "point " + std::to_string(i) + " is not finite");
+    require(pattern[i].allFinite() && direct[i].allFinite() && mirrored[i].allFinite(),
+            ErrorCode::InvalidArgument, kCtx, "point " + std::to_string(i) + " is not finite");
   }
 }
 
@@ -56,11 +58,13 @@ std::vector<Pose> pnpCandidates(const Intrinsics& camera, const std::vector<Eige
   cv::eigen2cv(camera.K, K);
   std::vector<cv::Mat> rvecs, tvecs;
   try {
-    cv::solvePnPGeneric(obj, img, K, D, rvecs, tvecs, false, planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
+    cv::solvePnPGeneric(obj, img, K, D, rvecs, tvecs, false,
+                        planar ? cv::SOLVEPNP_IPPE : cv::SOLVEPNP_ITERATIVE);
     for (std::size_t k = 0; k < rvecs.size(); ++k) cv::solvePnPRefineLM(obj, img, K, D, rvecs[k], tvecs[k]);
   } catch (const cv::Exception& e) {
     throw Error(ErrorCode::InvalidArgument, kCtx,
-                std::string("cannot find the pattern's pose in the ") + view + " view (degenerate points?): " + e.err);
+                std::string("cannot find the pattern's pose in the ") + view +
+                    " view (degenerate points?): " + e.err);
   }
   std::vector<Pose> out;
   for (std::size_t k = 0; k < rvecs.size(); ++k) {
@@ -76,8 +80,8 @@ std::vector<Pose> pnpCandidates(const Intrinsics& camera, const std::vector<Eige
 
 // Closed form from the two poses (see header); `spread` is the rms of the
 // displacement components across n (0 when the poses are consistent).
-MirrorParams mirrorFromPoses(const std::vector<Eigen::Vector3d>& pattern, const Pose& direct, const Pose& mirrorPose,
-                             double* spread) {
+MirrorParams mirrorFromPoses(const std::vector<Eigen::Vector3d>& pattern, const Pose& direct,
+                             const Pose& mirrorPose, double* spread) {
   // A planar pattern's mirror image is a proper motion of it; a general one
   // needs the pattern reflected in its z = 0 plane first.
   const Eigen::Matrix3d S = Eigen::Vector3d(1, 1, -1).asDiagonal();
@@ -154,7 +158,8 @@ struct Problem {
       r->segment<2>(row) = uv - mirrored[i];
       if (J) {
         const Eigen::Vector4d Xh = Xc.homogeneous();
-        for (int k = 0; k < 3; ++k) J->block<2, 1>(row, k) = Jp * (dG[static_cast<std::size_t>(k)] * Xh).head<3>();
+        for (int k = 0; k < 3; ++k)
+          J->block<2, 1>(row, k) = Jp * (dG[static_cast<std::size_t>(k)] * Xh).head<3>();
         if (withPose) {
           J->block<2, 3>(row, 3) = -Jp * GR * skew(RX);
           J->block<2, 3>(row, 6) = Jp * GR;
@@ -180,7 +185,8 @@ void applyStep(const Eigen::VectorXd& step, MirrorParams* x, Pose* pose) {
 }
 
 bool smallStep(const Eigen::VectorXd& step, const MirrorParams& x, const Pose& pose, double tol) {
-  bool small = std::abs(step(0)) <= tol && std::abs(step(1)) <= tol && std::abs(step(2)) <= tol * std::abs(x.r);
+  bool small =
+      std::abs(step(0)) <= tol && std::abs(step(1)) <= tol && std::abs(step(2)) <= tol * std::abs(x.r);
   if (step.size() == 9) {
     small = small && step.segment<3>(3).norm() <= tol && step.segment<3>(6).norm() <= tol * pose.t.norm();
   }
@@ -304,7 +310,8 @@ bool better(const MirrorCalibration& a, const MirrorCalibration& b) {
 }  // namespace
 
 MirrorParams estimateMirror(const Intrinsics& camera, const std::vector<Eigen::Vector3d>& pattern,
-                            const std::vector<Eigen::Vector2d>& direct, const std::vector<Eigen::Vector2d>& mirrored) {
+                            const std::vector<Eigen::Vector2d>& direct,
+                            const std::vector<Eigen::Vector2d>& mirrored) {
   checkInputs(camera, pattern, direct, mirrored);
   const auto dPoses = pnpCandidates(camera, pattern, direct, "direct");
   const auto mPoses = pnpCandidates(camera, reflectedZ(pattern), mirrored, "mirror");
@@ -326,14 +333,17 @@ MirrorParams estimateMirror(const Intrinsics& camera, const std::vector<Eigen::V
 MirrorCalibration calibrateMirror(const Intrinsics& camera, const std::vector<Eigen::Vector3d>& pattern,
                                   const std::vector<Eigen::Vector2d>& direct,
                                   const std::vector<Eigen::Vector2d>& mirrored,
-                                  const std::optional<MirrorParams>& initial, const MirrorCalibrationOptions& o) {
+                                  const std::optional<MirrorParams>& initial,
+                                  const MirrorCalibrationOptions& o) {
   checkInputs(camera, pattern, direct, mirrored);
   require(o.maxIterations > 0, ErrorCode::InvalidArgument, kCtx, "maxIterations must be > 0");
-  require(o.stepScale > 0 && o.stepScale <= 1, ErrorCode::InvalidArgument, kCtx, "step scale must be in (0, 1]");
+  require(o.stepScale > 0 && o.stepScale <= 1, ErrorCode::InvalidArgument, kCtx,
+          "step scale must be in (0, 1]");
   require(o.tolerance > 0 && o.maxConditionNumber > 1, ErrorCode::InvalidArgument, kCtx,
           "tolerance must be > 0 and maxConditionNumber > 1");
   if (initial) {
-    require(std::isfinite(initial->theta) && std::isfinite(initial->phi) && initial->r > 0 && std::isfinite(initial->r),
+    require(std::isfinite(initial->theta) && std::isfinite(initial->phi) && initial->r > 0 &&
+                std::isfinite(initial->r),
             ErrorCode::InvalidArgument, kCtx, "nominal mirror must be finite with r > 0");
   }
   const Problem prob{camera, pattern, direct, mirrored, o.refinePose};
@@ -369,10 +379,11 @@ MirrorCalibration calibrateMirrorFromGrid(const Intrinsics& camera, const Patter
                                           const MirrorCalibrationOptions& options, int* labelling) {
   validatePattern(pattern);
   const auto points = patternPoints(pattern);
-  require(direct.size() == points.size() && mirrored.size() == points.size(), ErrorCode::InvalidArgument, kCtx,
-          "a " + std::to_string(pattern.grid.width) + "x" + std::to_string(pattern.grid.height) + " grid has " +
-              std::to_string(points.size()) + " points but " + std::to_string(direct.size()) + " direct and " +
-              std::to_string(mirrored.size()) + " mirrored detections were given");
+  require(direct.size() == points.size() && mirrored.size() == points.size(), ErrorCode::InvalidArgument,
+          kCtx,
+          "a " + std::to_string(pattern.grid.width) + "x" + std::to_string(pattern.grid.height) +
+              " grid has " + std::to_string(points.size()) + " points but " + std::to_string(direct.size()) +
+              " direct and " + std::to_string(mirrored.size()) + " mirrored detections were given");
   const auto perms = gridSymmetries(pattern.grid);
   std::optional<MirrorCalibration> best;
   std::optional<Error> firstError;

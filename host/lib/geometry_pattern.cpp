@@ -17,7 +17,9 @@ PatternKind parsePatternKind(const std::string& text) {
   throw Error(ErrorCode::InvalidArgument, "--pattern", "expected chessboard or circles, got '" + text + "'");
 }
 
-const char* toString(PatternKind kind) { return kind == PatternKind::Chessboard ? "chessboard" : "circles"; }
+const char* toString(PatternKind kind) {
+  return kind == PatternKind::Chessboard ? "chessboard" : "circles";
+}
 
 cv::Size parseGrid(const std::string& text, const std::string& what) {
   const std::size_t x = text.find('x');
@@ -36,7 +38,8 @@ void validatePattern(const PatternSpec& p) {
   const int minSide = p.kind == PatternKind::Chessboard ? 3 : 2;
   require(p.grid.width >= minSide && p.grid.height >= minSide, ErrorCode::InvalidArgument, "pattern",
           std::string(toString(p.kind)) + " grid must be at least " + std::to_string(minSide) + "x" +
-              std::to_string(minSide) + ", got " + std::to_string(p.grid.width) + "x" + std::to_string(p.grid.height));
+              std::to_string(minSide) + ", got " + std::to_string(p.grid.width) + "x" +
+              std::to_string(p.grid.height));
   require(std::isfinite(p.spacing) && p.spacing > 0, ErrorCode::InvalidArgument, "pattern",
           "square size / spacing must be > 0");
   require(p.circleDiameter > 0 && p.circleDiameter < 1, ErrorCode::InvalidArgument, "pattern",
@@ -97,8 +100,8 @@ void canonicalize(std::vector<Eigen::Vector2d>& pts, cv::Size grid) {
 
 }  // namespace
 
-bool detectPattern(const cv::Mat& image, const PatternSpec& p, std::vector<Eigen::Vector2d>* points, std::string* why,
-                   bool canonicalOrder) {
+bool detectPattern(const cv::Mat& image, const PatternSpec& p, std::vector<Eigen::Vector2d>* points,
+                   std::string* why, bool canonicalOrder) {
   validatePattern(p);
   require(!image.empty(), ErrorCode::InvalidImage, "pattern detection", "image is empty");
   require(image.depth() == CV_8U, ErrorCode::InvalidImage, "pattern detection", "expected an 8-bit image");
@@ -112,7 +115,8 @@ bool detectPattern(const cv::Mat& image, const PatternSpec& p, std::vector<Eigen
   bool ok = false;
   try {
     if (p.kind == PatternKind::Chessboard) {
-      ok = cv::findChessboardCorners(grey, p.grid, found, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      ok = cv::findChessboardCorners(grey, p.grid, found,
+                                     cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
       if (ok) {
         // Window about a third of the corner spacing: large enough to average
         // noise, small enough to keep one corner per window.
@@ -131,7 +135,8 @@ bool detectPattern(const cv::Mat& image, const PatternSpec& p, std::vector<Eigen
       bp.minArea = 8;
       bp.maxArea = static_cast<float>(0.05 * grey.total());
       bp.minDistBetweenBlobs = 3;
-      ok = cv::findCirclesGrid(grey, p.grid, found, cv::CALIB_CB_SYMMETRIC_GRID, cv::SimpleBlobDetector::create(bp));
+      ok = cv::findCirclesGrid(grey, p.grid, found, cv::CALIB_CB_SYMMETRIC_GRID,
+                               cv::SimpleBlobDetector::create(bp));
     }
   } catch (const cv::Exception& e) {
     if (why) *why = std::string("OpenCV pattern finder failed: ") + e.err;
@@ -139,8 +144,8 @@ bool detectPattern(const cv::Mat& image, const PatternSpec& p, std::vector<Eigen
   }
   if (!ok || found.size() != static_cast<std::size_t>(p.grid.area())) {
     if (why) {
-      *why = std::string(toString(p.kind)) + " " + std::to_string(p.grid.width) + "x" + std::to_string(p.grid.height) +
-             " not found";
+      *why = std::string(toString(p.kind)) + " " + std::to_string(p.grid.width) + "x" +
+             std::to_string(p.grid.height) + " not found";
     }
     return false;
   }

@@ -47,7 +47,8 @@ FrameProjection projectFrame(const View& view, const CurveFrame& frame) {
 }
 
 StereoFrameProjection projectStereo(const View& left, const View& right, const CurveFrame& frame) {
-  return {projectChecked(left, frame, "project (left view)"), projectChecked(right, frame, "project (right view)")};
+  return {projectChecked(left, frame, "project (left view)"),
+          projectChecked(right, frame, "project (right view)")};
 }
 
 StereoFrameProjection projectStereo(const StereoRig& rig, const CurveFrame& frame) {

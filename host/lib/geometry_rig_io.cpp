@@ -24,7 +24,8 @@ class Reader {
       fs_.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
     } catch (const cv::Exception& e) {
       throw Error(ErrorCode::Io, path,
-                  std::string("malformed calibration file (not OpenCV FileStorage YAML; parser says '") + e.err + "')");
+                  std::string("malformed calibration file (not OpenCV FileStorage YAML; parser says '") +
+                      e.err + "')");
     }
     require(fs_.isOpened(), ErrorCode::Io, path, "cannot open as OpenCV FileStorage (YAML/XML/JSON)");
     // FileStorage accepts some non-YAML text as an empty document.
@@ -61,11 +62,11 @@ class Reader {
   template <int R, int C>
   Eigen::Matrix<double, R, C> fixed(const std::string& name) const {
     const cv::Mat m = mat(name);
-    const bool vector = (R == 1 || C == 1) && m.total() == static_cast<std::size_t>(R * C) &&
-                        (m.rows == 1 || m.cols == 1);
+    const bool vector =
+        (R == 1 || C == 1) && m.total() == static_cast<std::size_t>(R * C) && (m.rows == 1 || m.cols == 1);
     if (!(m.rows == R && m.cols == C) && !vector) {
-      fail(name, "expected " + std::to_string(R) + "x" + std::to_string(C) + ", got " + std::to_string(m.rows) + "x" +
-                     std::to_string(m.cols));
+      fail(name, "expected " + std::to_string(R) + "x" + std::to_string(C) + ", got " +
+                     std::to_string(m.rows) + "x" + std::to_string(m.cols));
     }
     Eigen::Matrix<double, R, C> out;
     for (int i = 0; i < R * C; ++i) out(i / C, i % C) = m.at<double>(static_cast<int>(i));
@@ -83,7 +84,8 @@ class Reader {
     for (int i = 5; i < n; ++i) {
       if (m.at<double>(i) != 0)
         fail(name, "coefficient " + std::to_string(i) +
-                       " is non-zero: only k1, k2, p1, p2, k3 are supported (no rational, thin-prism or tilt terms)");
+                       " is non-zero: only k1, k2, p1, p2, k3 are supported (no rational, thin-prism or tilt "
+                       "terms)");
     }
     return d;
   }
@@ -133,7 +135,9 @@ cv::Mat toCv(const M& m) {
   return out;
 }
 
-cv::Mat distortionMat(const std::array<double, 5>& d) { return cv::Mat(1, 5, CV_64F, const_cast<double*>(d.data())).clone(); }
+cv::Mat distortionMat(const std::array<double, 5>& d) {
+  return cv::Mat(1, 5, CV_64F, const_cast<double*>(d.data())).clone();
+}
 
 cv::FileStorage openForWrite(const std::string& path) {
   cv::FileStorage fs;
@@ -149,7 +153,8 @@ cv::FileStorage openForWrite(const std::string& path) {
 }  // namespace
 
 void writeRig(const std::string& path, const StereoRig& rig) {
-  require(rig.left.width == rig.right.width && rig.left.height == rig.right.height, ErrorCode::InvalidArgument, path,
+  require(rig.left.width == rig.right.width && rig.left.height == rig.right.height,
+          ErrorCode::InvalidArgument, path,
           "left and right image sizes differ; a rig file holds one image size");
   require(rig.left.width > 0 && rig.left.height > 0, ErrorCode::InvalidArgument, path,
           "image size is not set (readRig needs it)");
@@ -200,8 +205,8 @@ void writeCamera(const std::string& path, const Intrinsics& camera) {
 
 Intrinsics readCamera(const std::string& path) {
   const Reader in(path);
-  for (const auto& [k, d] : {std::pair{"K", "D"}, std::pair{"camera_matrix", "distortion_coefficients"},
-                             std::pair{"K1", "D1"}}) {
+  for (const auto& [k, d] :
+       {std::pair{"K", "D"}, std::pair{"camera_matrix", "distortion_coefficients"}, std::pair{"K1", "D1"}}) {
     if (in.has(k)) return readIntrinsics(in, k, d);
   }
   in.fail("K", "missing (also looked for camera_matrix and K1)");
@@ -210,7 +215,8 @@ Intrinsics readCamera(const std::string& path) {
 void writeMirror(const std::string& path, const MirrorFile& m) {
   const Eigen::Vector3d n = mirrorNormal(m.params);
   cv::FileStorage fs = openForWrite(path);
-  fs << "mirror_normal" << toCv(n) << "mirror_distance" << m.params.r << "G" << toCv(mirrorTransform(m.params));
+  fs << "mirror_normal" << toCv(n) << "mirror_distance" << m.params.r << "G"
+     << toCv(mirrorTransform(m.params));
   fs << "mirror_theta" << m.params.theta << "mirror_phi" << m.params.phi;
   fs << "rms_direct" << m.rmsDirect << "rms_mirror" << m.rmsMirror;
   fs << "iterations" << m.iterations << "converged" << static_cast<int>(m.converged);
@@ -223,7 +229,8 @@ MirrorFile readMirror(const std::string& path) {
   const Eigen::Vector3d n = in.fixed<3, 1>("mirror_normal");
   const double d = in.real("mirror_distance");
   const Eigen::Matrix4d G = in.fixed<4, 4>("G");
-  if (std::abs(n.norm() - 1) > 1e-6) in.fail("mirror_normal", "not a unit vector (|n| = " + std::to_string(n.norm()) + ")");
+  if (std::abs(n.norm() - 1) > 1e-6)
+    in.fail("mirror_normal", "not a unit vector (|n| = " + std::to_string(n.norm()) + ")");
   if (!(d > 0)) in.fail("mirror_distance", "must be > 0");
   if ((G - mirrorTransform(n, d)).norm() > 1e-6 * (1 + d)) {
     in.fail("G", "does not match mirror_normal and mirror_distance (Eq. 4.1)");

@@ -29,8 +29,9 @@ Intrinsics intrinsicsFrom(const cv::Mat& K, const cv::Mat& D, cv::Size size) {
 }
 
 // One camera's intrinsics, with the conditioning check on fx, fy.
-void calibrateOne(const std::vector<std::vector<cv::Point3f>>& obj, const std::vector<std::vector<cv::Point2f>>& img,
-                  cv::Size size, const StereoCalibrationOptions& o, const char* which, cv::Mat* K, cv::Mat* D,
+void calibrateOne(const std::vector<std::vector<cv::Point3f>>& obj,
+                  const std::vector<std::vector<cv::Point2f>>& img, cv::Size size,
+                  const StereoCalibrationOptions& o, const char* which, cv::Mat* K, cv::Mat* D,
                   std::array<double, 4>* stdDev) {
   std::vector<cv::Mat> rvecs, tvecs;
   cv::Mat stdIntr, stdExtr, perView;
@@ -38,7 +39,8 @@ void calibrateOne(const std::vector<std::vector<cv::Point3f>>& obj, const std::v
   try {
     cv::calibrateCamera(obj, img, size, *K, *D, rvecs, tvecs, stdIntr, stdExtr, perView, o.flags);
   } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::InvalidArgument, kCtx, std::string(which) + " camera: calibration failed: " + e.err);
+    throw Error(ErrorCode::InvalidArgument, kCtx,
+                std::string(which) + " camera: calibration failed: " + e.err);
   }
   const double fx = K->at<double>(0, 0), fy = K->at<double>(1, 1);
   const double sfx = stdIntr.at<double>(0), sfy = stdIntr.at<double>(1);
@@ -46,8 +48,8 @@ void calibrateOne(const std::vector<std::vector<cv::Point3f>>& obj, const std::v
           std::string(which) + " camera: singular calibration (non-finite or non-positive focal length)");
   const double rel = std::max(sfx / fx, sfy / fy);
   require(std::isfinite(rel) && rel <= o.maxFocalUncertainty, ErrorCode::InvalidArgument, kCtx,
-          std::string(which) + " camera: ill-conditioned calibration: focal length uncertain by " + percent(rel) +
-              " (limit " + percent(o.maxFocalUncertainty) +
+          std::string(which) + " camera: ill-conditioned calibration: focal length uncertain by " +
+              percent(rel) + " (limit " + percent(o.maxFocalUncertainty) +
               "); add views with the pattern tilted in different directions");
   for (int i = 0; i < 4; ++i) (*stdDev)[static_cast<std::size_t>(i)] = stdIntr.at<double>(i);
   D->convertTo(*D, CV_64F);
@@ -58,8 +60,8 @@ void calibrateOne(const std::vector<std::vector<cv::Point3f>>& obj, const std::v
 
 StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
                                         const std::vector<std::string>& leftNames,
-                                        const std::vector<std::string>& rightNames, const PatternSpec& pattern,
-                                        const StereoCalibrationOptions& o) {
+                                        const std::vector<std::string>& rightNames,
+                                        const PatternSpec& pattern, const StereoCalibrationOptions& o) {
   validatePattern(pattern);
   require(left.size() == right.size() && leftNames.size() == left.size() && rightNames.size() == right.size(),
           ErrorCode::InvalidArgument, kCtx,
@@ -67,7 +69,8 @@ StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const 
               std::to_string(right.size()) + ")");
   require(o.minViews >= 2, ErrorCode::InvalidArgument, kCtx, "minViews must be >= 2");
   require(!(o.flags & (cv::CALIB_RATIONAL_MODEL | cv::CALIB_THIN_PRISM_MODEL | cv::CALIB_TILTED_MODEL)),
-          ErrorCode::InvalidArgument, kCtx, "only the 5-coefficient distortion model (k1, k2, p1, p2, k3) is supported");
+          ErrorCode::InvalidArgument, kCtx,
+          "only the 5-coefficient distortion model (k1, k2, p1, p2, k3) is supported");
   require(o.maxViewError >= 0 && o.maxFocalUncertainty > 0, ErrorCode::InvalidArgument, kCtx,
           "maxViewError must be >= 0 and maxFocalUncertainty > 0");
   StereoCalibrationResult res;
@@ -84,7 +87,8 @@ StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const 
       v.reason = "left and right images differ in size";
     } else if (!size.empty() && left[i].size() != size) {
       v.reason = "image size " + std::to_string(left[i].cols) + "x" + std::to_string(left[i].rows) +
-                 " differs from the first pair's " + std::to_string(size.width) + "x" + std::to_string(size.height);
+                 " differs from the first pair's " + std::to_string(size.width) + "x" +
+                 std::to_string(size.height);
     } else {
       std::vector<Eigen::Vector2d> pl, pr;
       std::string why;
@@ -121,14 +125,15 @@ StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const 
     calibrateOne(obj, imgL, size, o, "left", &K1, &D1, &res.stdLeft);
     calibrateOne(obj, imgR, size, o, "right", &K2, &D2, &res.stdRight);
     try {
-      res.rms = cv::stereoCalibrate(obj, imgL, imgR, K1, D1, K2, D2, size, R, T, E, F, perView,
-                                    cv::CALIB_USE_INTRINSIC_GUESS | o.flags,
-                                    cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-10));
+      res.rms = cv::stereoCalibrate(
+          obj, imgL, imgR, K1, D1, K2, D2, size, R, T, E, F, perView, cv::CALIB_USE_INTRINSIC_GUESS | o.flags,
+          cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-10));
     } catch (const cv::Exception& e) {
       throw Error(ErrorCode::InvalidArgument, kCtx, std::string("stereo calibration failed: ") + e.err);
     }
     require(std::isfinite(res.rms) && cv::checkRange(R) && cv::checkRange(T) && cv::norm(T) > 0,
-            ErrorCode::InvalidArgument, kCtx, "singular stereo calibration (non-finite result or zero baseline)");
+            ErrorCode::InvalidArgument, kCtx,
+            "singular stereo calibration (non-finite result or zero baseline)");
     for (std::size_t k = 0; k < usedIndex.size(); ++k) {
       res.views[usedIndex[k]].rmsLeft = perView.at<double>(static_cast<int>(k), 0);
       res.views[usedIndex[k]].rmsRight = perView.at<double>(static_cast<int>(k), 1);
@@ -143,7 +148,8 @@ StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const 
       if (worst > o.maxViewError) {
         v.used = false;
         char buf[96];
-        std::snprintf(buf, sizeof buf, "reprojection error %.3f px over the limit %.3f px", worst, o.maxViewError);
+        std::snprintf(buf, sizeof buf, "reprojection error %.3f px over the limit %.3f px", worst,
+                      o.maxViewError);
         v.reason = buf;
       } else {
         keep.push_back(usedIndex[k]);
@@ -178,10 +184,12 @@ StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const 
 }
 
 StereoCalibrationResult calibrateStereoFiles(const std::vector<std::string>& leftPaths,
-                                             const std::vector<std::string>& rightPaths, const PatternSpec& pattern,
+                                             const std::vector<std::string>& rightPaths,
+                                             const PatternSpec& pattern,
                                              const StereoCalibrationOptions& options) {
   require(leftPaths.size() == rightPaths.size(), ErrorCode::InvalidArgument, kCtx,
-          std::to_string(leftPaths.size()) + " left images but " + std::to_string(rightPaths.size()) + " right images");
+          std::to_string(leftPaths.size()) + " left images but " + std::to_string(rightPaths.size()) +
+              " right images");
   std::vector<cv::Mat> l, r;
   auto load = [](const std::string& p) {
     try {

@@ -19,7 +19,8 @@ double patternReflectance(const PatternSpec& p, double x, double y) {
     return ((ix + iy) & 1) ? 1.0 : 0.0;
   }
   if (x < -s || x > W * s || y < -s || y > H * s) return -1;
-  const double i = std::clamp(std::round(x / s), 0.0, double(W - 1)), j = std::clamp(std::round(y / s), 0.0, double(H - 1));
+  const double i = std::clamp(std::round(x / s), 0.0, double(W - 1)),
+               j = std::clamp(std::round(y / s), 0.0, double(H - 1));
   const double r = 0.5 * p.circleDiameter * s;
   return std::hypot(x - i * s, y - j * s) <= r ? 0.0 : 1.0;
 }
@@ -27,19 +28,23 @@ double patternReflectance(const PatternSpec& p, double x, double y) {
 void drawTarget(cv::Mat& image, const View& view, const PatternSpec& pattern, const Pose& patternToWorld,
                 cv::Rect region, int supersample) {
   validatePattern(pattern);
-  require(image.type() == CV_8UC1 && !image.empty(), ErrorCode::InvalidImage, "drawTarget", "expected an 8-bit grey image");
-  require(supersample >= 1 && supersample <= 16, ErrorCode::InvalidArgument, "drawTarget", "supersample must be 1..16");
+  require(image.type() == CV_8UC1 && !image.empty(), ErrorCode::InvalidImage, "drawTarget",
+          "expected an 8-bit grey image");
+  require(supersample >= 1 && supersample <= 16, ErrorCode::InvalidArgument, "drawTarget",
+          "supersample must be 1..16");
   const cv::Rect all(0, 0, image.cols, image.rows);
   region = region.empty() ? all : (region & all);
   // Only pixels near the target's projected outline need rays.
   const double s = pattern.spacing;
-  const double x0 = -2 * s, x1 = (pattern.grid.width + 1) * s, y0 = -2 * s, y1 = (pattern.grid.height + 1) * s;
+  const double x0 = -2 * s, x1 = (pattern.grid.width + 1) * s, y0 = -2 * s,
+               y1 = (pattern.grid.height + 1) * s;
   double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
   bool bounded = true;
   for (int k = 0; k <= 40 && bounded; ++k) {
     const double a = k / 40.0;
-    for (const Eigen::Vector2d& q : {Eigen::Vector2d(x0 + a * (x1 - x0), y0), Eigen::Vector2d(x0 + a * (x1 - x0), y1),
-                                    Eigen::Vector2d(x0, y0 + a * (y1 - y0)), Eigen::Vector2d(x1, y0 + a * (y1 - y0))}) {
+    for (const Eigen::Vector2d& q :
+         {Eigen::Vector2d(x0 + a * (x1 - x0), y0), Eigen::Vector2d(x0 + a * (x1 - x0), y1),
+          Eigen::Vector2d(x0, y0 + a * (y1 - y0)), Eigen::Vector2d(x1, y0 + a * (y1 - y0))}) {
       const Eigen::Vector3d X = patternToWorld.R * Eigen::Vector3d(q.x(), q.y(), 0) + patternToWorld.t;
       Eigen::Vector2d uv;
       if (!tryProjectPixel(view, X, &uv)) {
@@ -54,7 +59,8 @@ void drawTarget(cv::Mat& image, const View& view, const PatternSpec& pattern, co
   }
   if (bounded) {
     const cv::Rect box(static_cast<int>(std::floor(umin)) - 3, static_cast<int>(std::floor(vmin)) - 3,
-                       static_cast<int>(std::ceil(umax - umin)) + 7, static_cast<int>(std::ceil(vmax - vmin)) + 7);
+                       static_cast<int>(std::ceil(umax - umin)) + 7,
+                       static_cast<int>(std::ceil(vmax - vmin)) + 7);
     region &= box;
   }
   const Eigen::Vector3d C = viewCentre(view);
@@ -105,7 +111,8 @@ void drawTarget(cv::Mat& image, const View& view, const PatternSpec& pattern, co
 Pose lookAt(const Eigen::Vector3d& centre, const Eigen::Vector3d& target, const Eigen::Vector3d& down) {
   const Eigen::Vector3d z = (target - centre).normalized();
   Eigen::Vector3d y = down - z * z.dot(down);
-  require(y.norm() > 1e-9 && z.allFinite(), ErrorCode::InvalidArgument, "lookAt", "view direction is parallel to 'down'");
+  require(y.norm() > 1e-9 && z.allFinite(), ErrorCode::InvalidArgument, "lookAt",
+          "view direction is parallel to 'down'");
   y.normalize();
   const Eigen::Vector3d x = y.cross(z);
   Pose p;

@@ -13,14 +13,16 @@ namespace {
 constexpr const char* kCtx = "triangulation";
 
 void checkInputs(std::size_t views, std::size_t points) {
-  require(views >= 2, ErrorCode::InvalidArgument, kCtx, "needs at least 2 views, got " + std::to_string(views));
+  require(views >= 2, ErrorCode::InvalidArgument, kCtx,
+          "needs at least 2 views, got " + std::to_string(views));
   require(views == points, ErrorCode::InvalidArgument, kCtx,
           std::to_string(views) + " views but " + std::to_string(points) + " points");
 }
 
 // Sum of squared pixel residuals; false when X is behind a view.
-bool reprojection(const std::vector<View>& views, const std::vector<Eigen::Vector2d>& uv, const Eigen::Vector3d& X,
-                  double* cost, Eigen::Matrix3d* JtJ, Eigen::Vector3d* Jtr, double* maxDist) {
+bool reprojection(const std::vector<View>& views, const std::vector<Eigen::Vector2d>& uv,
+                  const Eigen::Vector3d& X, double* cost, Eigen::Matrix3d* JtJ, Eigen::Vector3d* Jtr,
+                  double* maxDist) {
   *cost = 0;
   if (JtJ) JtJ->setZero();
   if (Jtr) Jtr->setZero();
@@ -42,7 +44,8 @@ bool reprojection(const std::vector<View>& views, const std::vector<Eigen::Vecto
 
 }  // namespace
 
-Eigen::Vector4d triangulateDltHomogeneous(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv) {
+Eigen::Vector4d triangulateDltHomogeneous(const std::vector<Matrix34d>& P,
+                                          const std::vector<Eigen::Vector2d>& uv) {
   checkInputs(P.size(), uv.size());
   Eigen::MatrixXd A(2 * P.size(), 4);
   for (std::size_t i = 0; i < P.size(); ++i) {
@@ -70,7 +73,8 @@ TriangulatedPoint triangulate(const std::vector<View>& views, const std::vector<
   std::vector<Matrix34d> Pn;
   std::vector<Eigen::Vector2d> xn;
   for (std::size_t i = 0; i < views.size(); ++i) {
-    require(uv[i].allFinite(), ErrorCode::InvalidArgument, kCtx, "view " + std::to_string(i) + ": point is not finite");
+    require(uv[i].allFinite(), ErrorCode::InvalidArgument, kCtx,
+            "view " + std::to_string(i) + ": point is not finite");
     const Eigen::Vector2d xy = pixelToNormalized(views[i].camera, uv[i]);
     xn.push_back(xy);
     Matrix34d Rt;
@@ -147,7 +151,8 @@ TriangulatedPoint triangulate(const std::vector<View>& views, const std::vector<
   if (options.requireInFront) {
     const int v = behind(X);
     require(v < 0, ErrorCode::InvalidArgument, kCtx,
-            "the triangulated point is behind camera " + std::to_string(v) + " (a false match or a wrong calibration)");
+            "the triangulated point is behind camera " + std::to_string(v) +
+                " (a false match or a wrong calibration)");
   }
   out.X = X;
   out.rmsReprojection = std::sqrt(cost / (2.0 * static_cast<double>(views.size())));
@@ -155,13 +160,15 @@ TriangulatedPoint triangulate(const std::vector<View>& views, const std::vector<
   return out;
 }
 
-TriangulatedPoint triangulate(const StereoRig& rig, const Eigen::Vector2d& uvLeft, const Eigen::Vector2d& uvRight,
-                              const TriangulationOptions& options) {
+TriangulatedPoint triangulate(const StereoRig& rig, const Eigen::Vector2d& uvLeft,
+                              const Eigen::Vector2d& uvRight, const TriangulationOptions& options) {
   return triangulate(std::vector<View>{leftView(rig), rightView(rig)}, {uvLeft, uvRight}, options);
 }
 
-Eigen::Matrix3d triangulationCovariance(const std::vector<View>& views, const Eigen::Vector3d& X, double sigma) {
-  require(sigma >= 0 && std::isfinite(sigma), ErrorCode::InvalidArgument, kCtx, "sigma must be finite and >= 0");
+Eigen::Matrix3d triangulationCovariance(const std::vector<View>& views, const Eigen::Vector3d& X,
+                                        double sigma) {
+  require(sigma >= 0 && std::isfinite(sigma), ErrorCode::InvalidArgument, kCtx,
+          "sigma must be finite and >= 0");
   Eigen::Matrix3d JtJ = Eigen::Matrix3d::Zero();
   for (const View& v : views) {
     Matrix23d J;

@@ -45,7 +45,9 @@ void writeFloatTiff(const std::string& path, const Image& image) {
   writeFloatTiffFile(path, image);
 }
 
-void writePicture(const std::string& path, const cv::Mat& picture) { writeMat(path, picture); }
+void writePicture(const std::string& path, const cv::Mat& picture) {
+  writeMat(path, picture);
+}
 
 cv::Mat directionPicture(const Image& direction) {
   require(direction.channels() == 2, ErrorCode::InvalidImage, "directionPicture", "expected 2 channels");
@@ -55,7 +57,8 @@ cv::Mat directionPicture(const Image& direction) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) mags.push_back(std::hypot(direction.at(x, y, 0), direction.at(x, y, 1)));
   std::vector<float> sorted = mags;
-  const std::size_t k = std::min(sorted.size() - 1, static_cast<std::size_t>(0.995 * static_cast<double>(sorted.size())));
+  const std::size_t k =
+      std::min(sorted.size() - 1, static_cast<std::size_t>(0.995 * static_cast<double>(sorted.size())));
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
   const float top = sorted[k] > 0 ? sorted[k] : 1.0f;
   cv::Mat hsv(h, w, CV_8UC3);
@@ -67,7 +70,8 @@ cv::Mat directionPicture(const Image& direction) {
       const float m = std::min(1.0f, mags[static_cast<std::size_t>(y) * w + x] / top);
       // OpenCV 8-bit hue spans 0..179 for 0..358 degrees: orientation in
       // 0..180 maps to the whole colour circle.
-      hsv.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<unsigned char>(ang), 255, static_cast<unsigned char>(255 * m));
+      hsv.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<unsigned char>(ang), 255, static_cast<unsigned char>(255 * m));
     }
   }
   cv::Mat bgr;

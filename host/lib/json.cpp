@@ -9,11 +9,21 @@ std::string jsonEscape(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -82,14 +92,16 @@ void Json::write(std::string& out, int indent, int depth) const {
   }
   const bool obj = kind_ == Kind::Object;
   out += obj ? '{' : '[';
-  const std::string pad = indent >= 0 ? "\n" + std::string(static_cast<std::size_t>(indent * (depth + 1)), ' ') : "";
+  const std::string pad =
+      indent >= 0 ? "\n" + std::string(static_cast<std::size_t>(indent * (depth + 1)), ' ') : "";
   for (std::size_t i = 0; i < items_.size(); ++i) {
     if (i) out += indent >= 0 ? "," : ", ";
     out += pad;
     if (obj) out += jsonEscape(items_[i].first) + ": ";
     items_[i].second.write(out, indent, depth + 1);
   }
-  if (indent >= 0 && !items_.empty()) out += "\n" + std::string(static_cast<std::size_t>(indent * depth), ' ');
+  if (indent >= 0 && !items_.empty())
+    out += "\n" + std::string(static_cast<std::size_t>(indent * depth), ' ');
   out += obj ? '}' : ']';
 }
 

@@ -23,7 +23,8 @@ std::unique_ptr<Backend> backendFromArgs(const Args& args) {
   req.allowFallback = args.flag("fallback");
   auto be = createBackend(req);
   if (req.backend != "auto" && req.backend != toString(be->kind())) {
-    std::fprintf(stderr, "strand: note: %s unavailable, fell back to cpu (--fallback)\n", req.backend.c_str());
+    std::fprintf(stderr, "strand: note: %s unavailable, fell back to cpu (--fallback)\n",
+                 req.backend.c_str());
   }
   return be;
 }

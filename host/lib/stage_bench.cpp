@@ -16,7 +16,8 @@ namespace strand::host {
 std::pair<double, double> medianP90(std::vector<double> v) {
   if (v.empty()) return {0.0, 0.0};
   std::sort(v.begin(), v.end());
-  const std::size_t p90 = std::min(v.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(v.size())));
+  const std::size_t p90 =
+      std::min(v.size() - 1, static_cast<std::size_t>(0.9 * static_cast<double>(v.size())));
   return {v[v.size() / 2], v[p90]};
 }
 
@@ -36,10 +37,12 @@ Json StageBenchResult::toJson() const {
 }
 
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
-  if (isStereoBenchStage(cfg.stage)) return benchStereoStage(backend, cfg);  // remap, project, deproject, reproject
+  if (isStereoBenchStage(cfg.stage))
+    return benchStereoStage(backend, cfg);                       // remap, project, deproject, reproject
   if (cfg.stage == "flow") return benchFlowStage(backend, cfg);  // Brox optical flow, default FlowParams
   require(cfg.stage == "frangi" || cfg.stage == "blur" || cfg.stage == "segment", ErrorCode::InvalidArgument,
-          "bench", "unknown stage '" + cfg.stage +
+          "bench",
+          "unknown stage '" + cfg.stage +
               "' (expected frangi, blur, segment, flow, remap, project, deproject or reproject)");
   require(cfg.frames >= 1, ErrorCode::InvalidArgument, "bench", "--frames must be at least 1");
   const Image frame = toGrey(makeSutureScene(cfg.width, cfg.height, 11));

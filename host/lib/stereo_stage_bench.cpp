@@ -44,7 +44,8 @@ geometry::StereoRig benchRig(int width, int height) {
   }
   cv::eigen2cv(rig.rightFromLeft.R, R);
   cv::eigen2cv(rig.rightFromLeft.t, T);
-  cv::stereoRectify(K1, D1, K2, D2, cv::Size(width, height), R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
+  cv::stereoRectify(K1, D1, K2, D2, cv::Size(width, height), R, T, R1, R2, P1, P2, Q,
+                    cv::CALIB_ZERO_DISPARITY, 0);
   cv::cv2eigen(R1, rig.R1);
   cv::cv2eigen(R2, rig.R2);
   cv::cv2eigen(P1, rig.P1);
@@ -53,7 +54,9 @@ geometry::StereoRig benchRig(int width, int height) {
   return rig;
 }
 
-Image benchRemapMap(int width, int height) { return geometry::rectificationMaps(benchRig(width, height)).left; }
+Image benchRemapMap(int width, int height) {
+  return geometry::rectificationMaps(benchRig(width, height)).left;
+}
 
 std::vector<geometry::CurveFrame> benchFrames(int count, std::uint32_t seed) {
   std::mt19937 rng(seed);

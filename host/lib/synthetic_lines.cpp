@@ -22,8 +22,8 @@ Image renderLines(int width, int height, const std::vector<LineSpec>& lines, dou
   return img;
 }
 
-Image renderCircle(int width, int height, double cx, double cy, double r, double w,
-                   double amplitude, double background) {
+Image renderCircle(int width, int height, double cx, double cy, double r, double w, double amplitude,
+                   double background) {
   Image img(width, height, 1, static_cast<float>(background));
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {

@@ -57,8 +57,9 @@ cv::Mat makeSutureScene(int width, int height, std::uint32_t seed) {
   cv::Mat frame = tissue - 0.3f * threads;
   // A bright instrument shaft entering from the right.
   cv::Mat tool(height, width, CV_32F, cv::Scalar(0));
-  cv::line(tool, cv::Point(width, static_cast<int>(0.35f * h)), cv::Point(static_cast<int>(0.7f * w), static_cast<int>(0.5f * h)),
-           cv::Scalar(1.0), std::max(1, static_cast<int>(4 * scale)), cv::LINE_AA);
+  cv::line(tool, cv::Point(width, static_cast<int>(0.35f * h)),
+           cv::Point(static_cast<int>(0.7f * w), static_cast<int>(0.5f * h)), cv::Scalar(1.0),
+           std::max(1, static_cast<int>(4 * scale)), cv::LINE_AA);
   cv::GaussianBlur(tool, tool, cv::Size(), 1.0 * scale);
   frame += 0.3f * tool;
   cv::Mat out;

@@ -1,12 +1,12 @@
 #include "support/test_support.hpp"
 
+#include <sys/wait.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-#include <sys/wait.h>
 
 #include "strand/device.hpp"
 #include "strand/error.hpp"

@@ -28,15 +28,15 @@ BackendKind parseBackendKind(const std::string& name);
 // run time, never assumed (lavapipe's subgroup size is its SIMD width, 4 or 8).
 struct DeviceInfo {
   BackendKind backend = BackendKind::Cpu;
-  int index = 0;            // position within its backend's enumeration
-  std::string name;         // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-  std::string driver;       // driver name and version
-  std::string api;          // e.g. "Vulkan 1.3.238", "OpenCL 3.0 PoCL"
+  int index = 0;       // position within its backend's enumeration
+  std::string name;    // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  std::string driver;  // driver name and version
+  std::string api;     // e.g. "Vulkan 1.3.238", "OpenCL 3.0 PoCL"
   DeviceType type = DeviceType::Other;
   std::uint32_t subgroupSize = 0;  // 0 when not reported
   bool fp16 = false;
   bool fp64 = false;
-  bool floatAtomics = false;       // 32-bit float atomic add on global memory
+  bool floatAtomics = false;  // 32-bit float atomic add on global memory
   std::uint64_t globalMemoryBytes = 0;
   std::uint32_t maxWorkgroupInvocations = 0;
   std::uint32_t sharedMemoryBytes = 0;
@@ -81,7 +81,7 @@ struct Dispatch {
   std::string entry;
   std::vector<Buffer> buffers;
   std::vector<ScalarArg> scalars;
-  std::array<std::uint32_t, 2> global{1, 1};  // work items; rounded up to local
+  std::array<std::uint32_t, 2> global{1, 1};   // work items; rounded up to local
   std::array<std::uint32_t, 2> local{16, 16};  // spec constants 0,1 / -DLOCAL_X,-DLOCAL_Y
 };
 

@@ -33,8 +33,7 @@ class Error : public std::runtime_error {
 };
 
 // Throws Error(code, context, message) when cond is false.
-inline void require(bool cond, ErrorCode code, const std::string& context,
-                    const std::string& message) {
+inline void require(bool cond, ErrorCode code, const std::string& context, const std::string& message) {
   if (!cond) throw Error(code, context, message);
 }
 

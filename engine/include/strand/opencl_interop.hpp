@@ -23,7 +23,7 @@ std::unique_ptr<Backend> create(int index);
 
 struct NativeHandles {
   cl_context context = nullptr;
-  cl_device_id device = nullptr;   // must be a device of `context`
+  cl_device_id device = nullptr;     // must be a device of `context`
   cl_command_queue queue = nullptr;  // of context and device, in-order, with CL_QUEUE_PROFILING_ENABLE
 };
 

@@ -14,8 +14,8 @@ namespace strand::host {
 struct BlurEvalRow {
   std::string scene;
   double noise = 0;
-  std::string region;   // "centre line", "near crossing", "away from crossing"
-  std::string method;   // "none", "sign s=1", "tensor s=2", ...
+  std::string region;  // "centre line", "near crossing", "away from crossing"
+  std::string method;  // "none", "sign s=1", "tensor s=2", ...
   double meanErrDeg = 0, p90ErrDeg = 0;
   int pixels = 0;
 };

@@ -22,7 +22,7 @@ struct AccuracyRow {
   std::string setting;  // e.g. "w=2, 24 angles, bright+dark"
   std::string metric;   // e.g. "max error (deg)"
   double value = 0;
-  double bound = 0;     // the test suite's bound
+  double bound = 0;  // the test suite's bound
 };
 
 // Straight Gaussian-profile lines of width w at 24 angles (0..172.5 deg),

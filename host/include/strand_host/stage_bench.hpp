@@ -18,8 +18,8 @@ struct StageBenchConfig {
   std::string stage = "frangi";  // frangi | blur | segment (frangi + blur)
   int width = 640;
   int height = 480;
-  int frames = 30;   // timed frames
-  int warmup = 3;    // untimed frames first
+  int frames = 30;  // timed frames
+  int warmup = 3;   // untimed frames first
   bool wall = false;
   FrangiParams frangi;
   BlurParams blur;

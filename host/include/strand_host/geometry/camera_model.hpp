@@ -46,7 +46,8 @@ double depthInView(const View& view, const Eigen::Vector3d& X);
 // in front of the camera (depth <= 0) or not finite.
 Eigen::Vector2d projectPixel(const View& view, const Eigen::Vector3d& X, Matrix23d* dUvdX = nullptr);
 // The same without throwing: false when X is behind the camera.
-bool tryProjectPixel(const View& view, const Eigen::Vector3d& X, Eigen::Vector2d* uv, Matrix23d* dUvdX = nullptr);
+bool tryProjectPixel(const View& view, const Eigen::Vector3d& X, Eigen::Vector2d* uv,
+                     Matrix23d* dUvdX = nullptr);
 // Camera centre in the world frame (-R^T t).
 Eigen::Vector3d viewCentre(const View& view);
 // Unit direction (world frame) of the ray through pixel uv.

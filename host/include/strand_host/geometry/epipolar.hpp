@@ -15,12 +15,12 @@
 namespace strand::geometry {
 
 struct CorrectedMatch {
-  Eigen::Vector2d left;        // corrected left point (on its epipolar line)
-  Eigen::Vector2d right;       // corrected right point
-  double distanceLeft = 0;     // |x_l - x_l'| in pixels
-  double distanceRight = 0;    // |x_r - x_r'|
-  double epipolarError = 0;    // distanceLeft + distanceRight: the cost of Eq. 3.4
-  double squaredError = 0;     // distanceLeft^2 + distanceRight^2: what Hartley-Sturm minimises
+  Eigen::Vector2d left;      // corrected left point (on its epipolar line)
+  Eigen::Vector2d right;     // corrected right point
+  double distanceLeft = 0;   // |x_l - x_l'| in pixels
+  double distanceRight = 0;  // |x_r - x_r'|
+  double epipolarError = 0;  // distanceLeft + distanceRight: the cost of Eq. 3.4
+  double squaredError = 0;   // distanceLeft^2 + distanceRight^2: what Hartley-Sturm minimises
 };
 
 // Checks F and brings it to rank 2: throws InvalidArgument when F is not
@@ -30,7 +30,8 @@ struct CorrectedMatch {
 Eigen::Matrix3d checkedFundamental(const Eigen::Matrix3d& F);
 
 // The optimal (least sum of squared distances) correction of one pair.
-CorrectedMatch correctMatch(const Eigen::Matrix3d& F, const Eigen::Vector2d& left, const Eigen::Vector2d& right);
+CorrectedMatch correctMatch(const Eigen::Matrix3d& F, const Eigen::Vector2d& left,
+                            const Eigen::Vector2d& right);
 std::vector<CorrectedMatch> correctMatches(const Eigen::Matrix3d& F, const std::vector<Eigen::Vector2d>& left,
                                            const std::vector<Eigen::Vector2d>& right);
 

@@ -24,9 +24,9 @@
 namespace strand::geometry {
 
 struct MirrorParams {
-  double theta = 0;              // azimuth of n in the camera's x-y plane (radians)
+  double theta = 0;                  // azimuth of n in the camera's x-y plane (radians)
   double phi = 0.78539816339744831;  // elevation of n from that plane (radians); 45 deg
-  double r = 1;                  // d, camera-to-mirror distance (length units, > 0)
+  double r = 1;                      // d, camera-to-mirror distance (length units, > 0)
 };
 
 // n(theta, phi); dn (optional) receives [dn/dtheta, dn/dphi].
@@ -64,8 +64,8 @@ ViewRegions defaultRegions(cv::Size frame, bool mirrorOnRight = true);
 void validateRegions(const ViewRegions& regions, cv::Size frame);
 
 struct SplitFrame {
-  cv::Mat direct;   // ROI of the frame (shares its pixels)
-  cv::Mat mirror;   // ROI of the frame; pass flipMirror to get a flipped copy
+  cv::Mat direct;  // ROI of the frame (shares its pixels)
+  cv::Mat mirror;  // ROI of the frame; pass flipMirror to get a flipped copy
   cv::Point directOffset;
   cv::Point mirrorOffset;
   bool mirrorFlipped = false;

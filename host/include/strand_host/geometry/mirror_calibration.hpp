@@ -33,11 +33,11 @@ enum class MirrorSolver { GaussNewton, LevenbergMarquardt };
 
 struct MirrorCalibrationOptions {
   MirrorSolver solver = MirrorSolver::LevenbergMarquardt;
-  double stepScale = 1.0;         // lambda of Eq. 4.8 (Gauss-Newton only), in (0, 1]
+  double stepScale = 1.0;  // lambda of Eq. 4.8 (Gauss-Newton only), in (0, 1]
   int maxIterations = 100;
-  double tolerance = 1e-12;       // converged when the scaled step is below it
-  bool refinePose = true;         // refine the pattern pose from both views
-  double maxConditionNumber = 1e9;   // of the column-scaled normal matrix; above it: ill-conditioned
+  double tolerance = 1e-12;         // converged when the scaled step is below it
+  bool refinePose = true;           // refine the pattern pose from both views
+  double maxConditionNumber = 1e9;  // of the column-scaled normal matrix; above it: ill-conditioned
 };
 
 struct MirrorCalibration {
@@ -45,13 +45,13 @@ struct MirrorCalibration {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   double distance = 0;
   Eigen::Matrix4d G = Eigen::Matrix4d::Identity();
-  Pose patternPose;           // pattern -> camera
-  MirrorParams initial;       // where the solver started
-  double rmsDirect = 0;       // px, direct-view residual
-  double rmsMirror = 0;       // px, mirror-view residual
-  double rms = 0;             // px, over the residuals the solver minimised
+  Pose patternPose;                                  // pattern -> camera
+  MirrorParams initial;                              // where the solver started
+  double rmsDirect = 0;                              // px, direct-view residual
+  double rmsMirror = 0;                              // px, mirror-view residual
+  double rms = 0;                                    // px, over the residuals the solver minimised
   Eigen::Vector3d stdDev = Eigen::Vector3d::Zero();  // first-order std of (theta, phi, r) from the residual
-  double conditionNumber = 0; // of the column-scaled normal matrix at the start
+  double conditionNumber = 0;                        // of the column-scaled normal matrix at the start
   int iterations = 0;
   bool converged = false;
 };
@@ -69,7 +69,8 @@ MirrorCalibration calibrateMirror(const Intrinsics& camera, const std::vector<Ei
 
 // The closed-form estimate described above (PnP in both views).
 MirrorParams estimateMirror(const Intrinsics& camera, const std::vector<Eigen::Vector3d>& pattern,
-                            const std::vector<Eigen::Vector2d>& direct, const std::vector<Eigen::Vector2d>& mirrored);
+                            const std::vector<Eigen::Vector2d>& direct,
+                            const std::vector<Eigen::Vector2d>& mirrored);
 
 // A grid detected in the mirror is labelled up to the grid's symmetries
 // (the finder cannot tell a mirrored grid's first point). Tries each
@@ -79,7 +80,8 @@ MirrorCalibration calibrateMirrorFromGrid(const Intrinsics& camera, const Patter
                                           const std::vector<Eigen::Vector2d>& direct,
                                           const std::vector<Eigen::Vector2d>& mirrored,
                                           const std::optional<MirrorParams>& initial = std::nullopt,
-                                          const MirrorCalibrationOptions& options = {}, int* labelling = nullptr);
+                                          const MirrorCalibrationOptions& options = {},
+                                          int* labelling = nullptr);
 
 // Per-frame re-calibration while the pattern is visible: the first update
 // starts from `nominal` (or the closed form), later ones from the last

@@ -19,8 +19,8 @@ enum class PatternKind { Chessboard, Circles };
 
 struct PatternSpec {
   PatternKind kind = PatternKind::Chessboard;
-  cv::Size grid{9, 6};   // points per row x rows
-  double spacing = 25;   // square size or circle pitch (mm)
+  cv::Size grid{9, 6};          // points per row x rows
+  double spacing = 25;          // square size or circle pitch (mm)
   double circleDiameter = 0.5;  // circles only: diameter as a fraction of spacing (rendering)
 };
 

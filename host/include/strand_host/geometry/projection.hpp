@@ -71,8 +71,8 @@ std::vector<StereoFrameProjection> projectStereo(const StereoRig& rig, std::span
 struct Deprojection {
   Eigen::Vector3d coefficients = Eigen::Vector3d::Zero();  // alpha, beta, gamma
   Eigen::Vector3d displacement = Eigen::Vector3d::Zero();  // alpha t + beta n + gamma b
-  double residual = 0.0;         // |A c - d|, pixels
-  double conditionNumber = 0.0;  // sigma_max / sigma_min of A
+  double residual = 0.0;                                   // |A c - d|, pixels
+  double conditionNumber = 0.0;                            // sigma_max / sigma_min of A
 };
 
 // The 4x3 matrix A of Eq. 3.16.

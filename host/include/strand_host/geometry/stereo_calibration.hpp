@@ -16,23 +16,24 @@
 namespace strand::geometry {
 
 struct StereoCalibrationOptions {
-  int minViews = 3;                  // fewer usable pairs is an error
-  double maxViewError = 0;           // px; pairs above it are dropped and the rest re-calibrated (0: keep all)
-  double rectifyAlpha = 0;           // cv::stereoRectify alpha: 0 only valid pixels, 1 all source pixels
-  double maxFocalUncertainty = 0.01; // relative std of fx or fy above which the calibration is ill-conditioned
-  int flags = 0;                     // extra cv::CALIB_* flags for both calibrations (e.g. CALIB_FIX_K3)
+  int minViews = 3;         // fewer usable pairs is an error
+  double maxViewError = 0;  // px; pairs above it are dropped and the rest re-calibrated (0: keep all)
+  double rectifyAlpha = 0;  // cv::stereoRectify alpha: 0 only valid pixels, 1 all source pixels
+  double maxFocalUncertainty =
+      0.01;       // relative std of fx or fy above which the calibration is ill-conditioned
+  int flags = 0;  // extra cv::CALIB_* flags for both calibrations (e.g. CALIB_FIX_K3)
 };
 
 struct StereoViewReport {
-  std::string left, right;   // names (paths) of the pair
+  std::string left, right;  // names (paths) of the pair
   bool used = false;
-  std::string reason;        // why it was rejected
+  std::string reason;                // why it was rejected
   double rmsLeft = 0, rmsRight = 0;  // px, from cv::stereoCalibrate, used pairs only
 };
 
 struct StereoCalibrationResult {
-  StereoRig rig;            // K, D, R, T, E, F from stereoCalibrate; R1, R2, P1, P2, Q from stereoRectify
-  double rms = 0;           // overall RMS reprojection error (px)
+  StereoRig rig;   // K, D, R, T, E, F from stereoCalibrate; R1, R2, P1, P2, Q from stereoRectify
+  double rms = 0;  // overall RMS reprojection error (px)
   std::vector<StereoViewReport> views;
   int usedViews = 0;
   // Standard deviations of (fx, fy, cx, cy) in px from each camera's own
@@ -45,11 +46,13 @@ struct StereoCalibrationResult {
 // ill-conditioned calibration (views too similar to fix the focal length).
 StereoCalibrationResult calibrateStereo(const std::vector<cv::Mat>& left, const std::vector<cv::Mat>& right,
                                         const std::vector<std::string>& leftNames,
-                                        const std::vector<std::string>& rightNames, const PatternSpec& pattern,
+                                        const std::vector<std::string>& rightNames,
+                                        const PatternSpec& pattern,
                                         const StereoCalibrationOptions& options = {});
 // The same from files; an unreadable file rejects its pair.
 StereoCalibrationResult calibrateStereoFiles(const std::vector<std::string>& leftPaths,
-                                             const std::vector<std::string>& rightPaths, const PatternSpec& pattern,
+                                             const std::vector<std::string>& rightPaths,
+                                             const PatternSpec& pattern,
                                              const StereoCalibrationOptions& options = {});
 
 }  // namespace strand::geometry

@@ -16,23 +16,24 @@ namespace strand::geometry {
 // cv::triangulatePoints' system (no row scaling), so the two agree.
 // Throws InvalidArgument on fewer than 2 views, mismatched sizes or
 // non-finite input.
-Eigen::Vector4d triangulateDltHomogeneous(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv);
+Eigen::Vector4d triangulateDltHomogeneous(const std::vector<Matrix34d>& P,
+                                          const std::vector<Eigen::Vector2d>& uv);
 // Dehomogenised DLT; throws InvalidArgument when the point is at infinity
 // (|w| <= 1e-12 |X|: parallel rays).
 Eigen::Vector3d triangulateDlt(const std::vector<Matrix34d>& P, const std::vector<Eigen::Vector2d>& uv);
 
 struct TriangulationOptions {
-  int maxIterations = 30;         // Levenberg-Marquardt iterations
-  double tolerance = 1e-12;       // stop when |step| <= tolerance (|X| + tolerance)
-  double minRayAngle = 1e-5;      // radians; smaller ray intersections are degenerate (parallel rays)
-  bool requireInFront = true;     // throw when the result is behind a camera
+  int maxIterations = 30;      // Levenberg-Marquardt iterations
+  double tolerance = 1e-12;    // stop when |step| <= tolerance (|X| + tolerance)
+  double minRayAngle = 1e-5;   // radians; smaller ray intersections are degenerate (parallel rays)
+  bool requireInFront = true;  // throw when the result is behind a camera
 };
 
 struct TriangulatedPoint {
   Eigen::Vector3d X = Eigen::Vector3d::Zero();  // world frame
-  double rmsReprojection = 0;  // pixels, over all views and both coordinates
-  double maxReprojection = 0;  // largest per-view pixel distance
-  double rayAngle = 0;         // largest angle between two views' rays (radians)
+  double rmsReprojection = 0;                   // pixels, over all views and both coordinates
+  double maxReprojection = 0;                   // largest per-view pixel distance
+  double rayAngle = 0;                          // largest angle between two views' rays (radians)
   int iterations = 0;
   bool converged = false;
 };
@@ -44,12 +45,13 @@ struct TriangulatedPoint {
 TriangulatedPoint triangulate(const std::vector<View>& views, const std::vector<Eigen::Vector2d>& uv,
                               const TriangulationOptions& options = {});
 // The left/right pair of a rig, in the left-camera frame.
-TriangulatedPoint triangulate(const StereoRig& rig, const Eigen::Vector2d& uvLeft, const Eigen::Vector2d& uvRight,
-                              const TriangulationOptions& options = {});
+TriangulatedPoint triangulate(const StereoRig& rig, const Eigen::Vector2d& uvLeft,
+                              const Eigen::Vector2d& uvRight, const TriangulationOptions& options = {});
 
 // First-order covariance of the refined point for isotropic pixel noise of
 // standard deviation sigma: sigma^2 (J^T J)^-1, J the stacked 2x3 projection
 // Jacobians at X. Throws InvalidArgument when J^T J is singular.
-Eigen::Matrix3d triangulationCovariance(const std::vector<View>& views, const Eigen::Vector3d& X, double sigma);
+Eigen::Matrix3d triangulationCovariance(const std::vector<View>& views, const Eigen::Vector3d& X,
+                                        double sigma);
 
 }  // namespace strand::geometry
