@@ -37,17 +37,7 @@ StageBenchResult benchFlowStage(Backend& backend, const StageBenchConfig& cfg, c
     }
     samples.push_back(cfg.wall ? r.latencyMs : ms);
   }
-  StageBenchResult r;
-  r.stage = "flow";
-  r.backend = toString(backend.kind());
-  r.device = backend.info().name;
-  r.timing = cfg.wall ? "wall" : "device";
-  r.width = cfg.width;
-  r.height = cfg.height;
-  r.frames = static_cast<int>(samples.size());
-  std::tie(r.medianMs, r.p90Ms) = medianP90(samples);
-  r.mpixPerS = r.medianMs > 0 ? cfg.width * static_cast<double>(cfg.height) / (r.medianMs * 1000.0) : 0.0;
-  return r;
+  return summarizeBench(backend, "flow", cfg.wall, cfg.width, cfg.height, std::move(samples));
 }
 
 }  // namespace strand::host

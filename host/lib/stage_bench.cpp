@@ -36,6 +36,21 @@ Json StageBenchResult::toJson() const {
   return j;
 }
 
+StageBenchResult summarizeBench(const Backend& backend, const std::string& stage, bool wall, int width,
+                                int height, std::vector<double> samples) {
+  StageBenchResult r;
+  r.stage = stage;
+  r.backend = toString(backend.info().backend);
+  r.device = backend.info().name;
+  r.timing = wall ? "wall" : "device";
+  r.width = width;
+  r.height = height;
+  r.frames = static_cast<int>(samples.size());
+  std::tie(r.medianMs, r.p90Ms) = medianP90(std::move(samples));
+  r.mpixPerS = r.medianMs > 0 ? width * static_cast<double>(height) / (r.medianMs * 1000.0) : 0.0;
+  return r;
+}
+
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
   if (isStereoBenchStage(cfg.stage))
     return benchStereoStage(backend, cfg);                       // remap, project, deproject, reproject
@@ -76,17 +91,7 @@ StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
     samples.push_back(ms);
   };
   for (int i = 0; i < total; ++i) record(p.wait(p.submit(frame)));
-  StageBenchResult r;
-  r.stage = cfg.stage;
-  r.backend = toString(backend.kind());
-  r.device = backend.info().name;
-  r.timing = cfg.wall ? "wall" : "device";
-  r.width = cfg.width;
-  r.height = cfg.height;
-  r.frames = static_cast<int>(samples.size());
-  std::tie(r.medianMs, r.p90Ms) = medianP90(samples);
-  r.mpixPerS = r.medianMs > 0 ? cfg.width * static_cast<double>(cfg.height) / (r.medianMs * 1000.0) : 0.0;
-  return r;
+  return summarizeBench(backend, cfg.stage, cfg.wall, cfg.width, cfg.height, std::move(samples));
 }
 
 }  // namespace strand::host

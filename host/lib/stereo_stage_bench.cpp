@@ -157,17 +157,7 @@ StageBenchResult benchStereoStage(Backend& backend, const StageBenchConfig& cfg)
     }
     samples.push_back(ms);
   }
-  StageBenchResult r;
-  r.stage = cfg.stage;
-  r.backend = toString(backend.kind());
-  r.device = backend.info().name;
-  r.timing = cfg.wall ? "wall" : "device";
-  r.width = w;
-  r.height = h;
-  r.frames = static_cast<int>(samples.size());
-  std::tie(r.medianMs, r.p90Ms) = medianP90(samples);
-  r.mpixPerS = r.medianMs > 0 ? w * static_cast<double>(h) / (r.medianMs * 1000.0) : 0.0;
-  return r;
+  return summarizeBench(backend, cfg.stage, cfg.wall, w, h, std::move(samples));
 }
 
 }  // namespace strand::host

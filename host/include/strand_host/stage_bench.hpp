@@ -34,6 +34,11 @@ struct StageBenchResult {
 
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& config);
 
+// The result row for per-frame samples (ms) of one stage on one backend;
+// width x height are the pixels (or samples) each frame processes.
+StageBenchResult summarizeBench(const Backend& backend, const std::string& stage, bool wall, int width,
+                                int height, std::vector<double> samples);
+
 // Median and 90th percentile of a sample.
 std::pair<double, double> medianP90(std::vector<double> v);
 
