@@ -20,6 +20,8 @@ find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
+# Boost.Graph (header-only): the exact min-cut of the motion segmentation.
+find_package(Boost 1.74 REQUIRED)
 
 # Warnings are errors for Strand's own targets.
 add_library(strand_warnings INTERFACE)

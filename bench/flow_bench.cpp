@@ -25,20 +25,20 @@
 #include <string>
 #include <vector>
 
-#include "strand/convert.hpp"
+#include "strand/cli/args.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/flow_eval.hpp"
+#include "strand/eval/stage_bench.hpp"
+#include "strand/io/convert.hpp"
+#include "strand/io/flo_io.hpp"
+#include "strand/io/image_io.hpp"
+#include "strand/io/json.hpp"
 #include "strand/optical_flow.hpp"
 #include "strand/pipeline.hpp"
-#include "strand_host/args.hpp"
-#include "strand_host/flo_io.hpp"
-#include "strand_host/flow_eval.hpp"
-#include "strand_host/image_io.hpp"
-#include "strand_host/json.hpp"
-#include "strand_host/stage_bench.hpp"
 
 using namespace strand;
-using namespace strand::host;
+using namespace strand::eval;
 namespace fs = std::filesystem;
 
 namespace {
@@ -70,17 +70,17 @@ std::vector<std::string> split(const std::string& s) {
 // values (DeepFlow and DIS take CV_8UC1).
 cv::Mat to8u(const Image& im) {
   cv::Mat m;
-  toMat(im).convertTo(m, CV_8U, 255.0);
+  strand::io::toMat(im).convertTo(m, CV_8U, 255.0);
   return m;
 }
 Image from8u(const cv::Mat& m) {
-  return toGrey(m);
+  return strand::io::toGrey(m);
 }
 
 std::vector<std::uint8_t> readMask(const fs::path& p, int w, int h) {
   std::vector<std::uint8_t> valid(static_cast<std::size_t>(w) * h, 1);
   if (!fs::exists(p)) return valid;
-  const Image m = readGrey(p.string());
+  const Image m = strand::io::readGrey(p.string());
   require(m.width() == w && m.height() == h, ErrorCode::Io, p.string(), "mask size differs from the frames");
   for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.data()[i] == 0.0f;
   return valid;
@@ -100,14 +100,14 @@ Pair resample(const Pair& p, int w, int h) {
   out.frame1 = from8u(a);
   out.frame2 = from8u(b);
   cv::Mat t;
-  cv::resize(toMat(p.truth), t, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
-  out.truth = fromMat(t);
+  cv::resize(strand::io::toMat(p.truth), t, cv::Size(w, h), 0, 0, cv::INTER_NEAREST);
+  out.truth = strand::io::fromMat(t);
   const float sx = static_cast<float>(w) / static_cast<float>(p.frame1.width());
   const float sy = static_cast<float>(h) / static_cast<float>(p.frame1.height());
   for (std::size_t i = 0; i < out.truth.pixelCount(); ++i) {
     float& u = out.truth.data()[2 * i];
     float& v = out.truth.data()[2 * i + 1];
-    if (isKnownFlow(u, v)) {
+    if (strand::io::isKnownFlow(u, v)) {
       u *= sx;
       v *= sy;
     }
@@ -134,9 +134,9 @@ std::vector<Pair> loadSintel(const std::string& dir) {
     Pair p;
     p.name = s.filename().string();
     // Quantise once through 8 bits: the PNGs are 8-bit already.
-    p.frame1 = from8u(to8u(readGrey((s / "frame_0002.png").string())));
-    p.frame2 = from8u(to8u(readGrey((s / "frame_0003.png").string())));
-    p.truth = readFlo((s / "gt" / "frame_0002.flo").string());
+    p.frame1 = from8u(to8u(strand::io::readGrey((s / "frame_0002.png").string())));
+    p.frame2 = from8u(to8u(strand::io::readGrey((s / "frame_0003.png").string())));
+    p.truth = strand::io::readFlo((s / "gt" / "frame_0002.flo").string());
     p.valid = readMask(s / "gt" / "invalid" / "frame_0002.png", p.frame1.width(), p.frame1.height());
     pairs.push_back(std::move(p));
   }
@@ -183,7 +183,7 @@ Row runStrand(const std::string& backendName, const std::vector<Pair>& pairs, in
     }
     wall.push_back(median(pw));
     dev.push_back(median(pd));
-    row.epe[p.name] = flowErrors(flow, p.truth, p.valid).epe;
+    row.epe[p.name] = strand::eval::flowErrors(flow, p.truth, p.valid).epe;
     std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(),
                  wall.back(), row.epe[p.name]);
   }
@@ -220,7 +220,7 @@ Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, 
       if (i >= warmup) pw.push_back(ms);
     }
     wall.push_back(median(pw));
-    row.epe[p.name] = flowErrors(fromMat(flow), p.truth, p.valid).epe;
+    row.epe[p.name] = strand::eval::flowErrors(strand::io::fromMat(flow), p.truth, p.valid).epe;
     std::fprintf(stderr, "  %s %dx%d %s: %.1f ms, EPE %.3f\n", row.method.c_str(), w, h, p.name.c_str(),
                  wall.back(), row.epe[p.name]);
   }
@@ -232,7 +232,8 @@ Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, 
 
 int main(int argc, char** argv) {
   try {
-    Args args(argc, argv, 1, {"dataset", "sizes", "methods", "frames", "warmup", "json", "markdown"}, {});
+    strand::cli::Args args(argc, argv, 1,
+                           {"dataset", "sizes", "methods", "frames", "warmup", "json", "markdown"}, {});
     const auto dataset = args.value("dataset");
     require(dataset.has_value(), ErrorCode::InvalidArgument, "strand_flow_bench",
             "--dataset DIR is required (e.g. ../shared/data/flow)");
@@ -245,7 +246,7 @@ int main(int argc, char** argv) {
 
     std::vector<Row> rows;
     for (const auto& size : sizes) {
-      const auto [w, h] = parseSize(size);
+      const auto [w, h] = strand::cli::parseSize(size);
       std::vector<Pair> pairs;
       for (const auto& p : native) pairs.push_back(resample(p, w, h));
       for (const auto& m : methods) {
@@ -272,7 +273,7 @@ int main(int argc, char** argv) {
     md += "\n|---|---|---|---:|---:|";
     for (std::size_t i = 0; i < native.size(); ++i) md += "---:|";
     md += "\n";
-    Json jrows = Json::array();
+    strand::io::Json jrows = strand::io::Json::array();
     char buf[128];
     for (const Row& r : rows) {
       md += "| " + r.method + " | " + (r.note.empty() ? r.device : r.note) + " | " + std::to_string(r.width) +
@@ -291,21 +292,21 @@ int main(int argc, char** argv) {
       } else {
         md += "- |";
       }
-      Json epe = Json::object();
+      strand::io::Json epe = strand::io::Json::object();
       for (const auto& p : native) {
         std::snprintf(buf, sizeof buf, " %.3f |", r.epe.at(p.name));
         md += buf;
         epe.set(p.name, r.epe.at(p.name));
       }
       md += "\n";
-      Json j = Json::object();
+      strand::io::Json j = strand::io::Json::object();
       j.set("method", r.method).set("device", r.device).set("width", r.width).set("height", r.height);
       j.set("wall_ms", r.wallMs);
       if (r.deviceMs >= 0) j.set("device_ms", r.deviceMs);
       j.set("epe_all", epe);
       jrows.push(j);
     }
-    Json out = Json::object();
+    strand::io::Json out = strand::io::Json::object();
     out.set("benchmark", "optical flow, Sintel pairs (EPE over all valid pixels)")
         .set("frames", frames)
         .set("warmup", warmup)

@@ -7,19 +7,19 @@
 #include <opencv2/core.hpp>
 
 #include "opencv_baseline.hpp"
-#include "strand/convert.hpp"
 #include "strand/device.hpp"
+#include "strand/eval/synthetic_scene.hpp"
+#include "strand/io/convert.hpp"
 #include "strand/pipeline.hpp"
 #include "strand/segmentation.hpp"
 #include "strand/stages.hpp"
-#include "strand_host/synthetic_scene.hpp"
 
 namespace {
 
 constexpr int kWidth = 640, kHeight = 480;
 
 const strand::Image& scene() {
-  static const strand::Image img = strand::toGrey(strand::host::makeSutureScene(kWidth, kHeight, 11));
+  static const strand::Image img = strand::io::toGrey(strand::eval::makeSutureScene(kWidth, kHeight, 11));
   return img;
 }
 
@@ -71,7 +71,7 @@ void BM_CpuSegmentCall(benchmark::State& state) {
 }
 
 void BM_OpenCvBaselineFrangi(benchmark::State& state) {
-  const cv::Mat src = strand::toMat(scene());
+  const cv::Mat src = strand::io::toMat(scene());
   const strand::FrangiParams params = oneScale();
   auto scratch = strand::bench::prepareBaseline(params);
   cv::Mat v;

@@ -32,19 +32,19 @@
 #include <thread>
 #include <vector>
 
-#include "strand/convert.hpp"
+#include "strand/cli/args.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
-#include "strand_host/args.hpp"
-#include "strand_host/json.hpp"
-#include "strand_host/stage_bench.hpp"
-#include "strand_host/stereo_stage_bench.hpp"
-#include "strand_host/synthetic_scene.hpp"
+#include "strand/eval/stage_bench.hpp"
+#include "strand/eval/stereo_stage_bench.hpp"
+#include "strand/eval/synthetic_scene.hpp"
+#include "strand/io/convert.hpp"
+#include "strand/io/json.hpp"
 
 namespace fs = std::filesystem;
-using strand::host::Json;
-using strand::host::StageBenchConfig;
-using strand::host::StageBenchResult;
+using strand::eval::StageBenchConfig;
+using strand::eval::StageBenchResult;
+using strand::io::Json;
 
 namespace {
 
@@ -112,7 +112,7 @@ std::pair<double, double> timeWall(int frames, const std::function<void()>& fn) 
     const double t = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (i >= 2) ms.push_back(t);
   }
-  return strand::host::medianP90(ms);
+  return strand::eval::medianP90(ms);
 }
 
 Row baselineRow(const std::string& stage, const std::string& backend, const std::string& device, int w, int h,
@@ -194,7 +194,7 @@ class StereoBench {
                   std::to_string(w) + "x" + std::to_string(h) + " --frames " + std::to_string(cfg.frames) +
                   " --json";
     try {
-      row.r = strand::host::benchStereoStage(backend, cfg);
+      row.r = strand::eval::benchStereoStage(backend, cfg);
     } catch (const std::exception& e) {
       row.error = e.what();
       row.r.stage = stage;
@@ -225,8 +225,8 @@ class StereoBench {
   void baselineRemap(int w, int h) {
     const int frames = framesFor(nullptr, static_cast<long>(w) * h, frames_);
     std::fprintf(stderr, "remap %dx%d cv::remap (%d frames) ... ", w, h, frames);
-    const cv::Mat src = strand::toMat(strand::toGrey(strand::host::makeSutureScene(w, h, 11)));
-    const strand::Image map = strand::host::benchRemapMap(w, h);
+    const cv::Mat src = strand::io::toMat(strand::io::toGrey(strand::eval::makeSutureScene(w, h, 11)));
+    const strand::Image map = strand::eval::benchRemapMap(w, h);
     const cv::Mat m(h, w, CV_32FC2, const_cast<float*>(map.data()));
     cv::Mat dst;
     const auto t = timeWall(frames, [&] { cv::remap(src, dst, m, cv::noArray(), cv::INTER_LINEAR); });
@@ -236,18 +236,18 @@ class StereoBench {
   void baselineReproject(int w, int h) {
     const int frames = framesFor(nullptr, static_cast<long>(w) * h, frames_);
     std::fprintf(stderr, "reproject %dx%d cv::reprojectImageTo3D (%d frames) ... ", w, h, frames);
-    const strand::Image d = strand::host::benchDisparity(w, h);
+    const strand::Image d = strand::eval::benchDisparity(w, h);
     const cv::Mat dm(h, w, CV_32F, const_cast<float*>(d.data()));
     cv::Mat Q, xyz;
-    cv::eigen2cv(strand::host::benchRig(640, 480).Q, Q);
+    cv::eigen2cv(strand::eval::benchRig(640, 480).Q, Q);
     const auto t = timeWall(frames, [&] { cv::reprojectImageTo3D(dm, xyz, Q, false, CV_32F); });
     report(baselineRow("reproject", "opencv", cvDevice("cv::reprojectImageTo3D"), w, h, frames, t, "Mpix/s"));
   }
 
   void baselineProject(int n) {
     const int frames = framesFor(nullptr, n, frames_);
-    const auto samples = strand::host::benchFrames(n);
-    const strand::geometry::StereoRig rig = strand::host::benchRig(640, 480);
+    const auto samples = strand::eval::benchFrames(n);
+    const strand::geometry::StereoRig rig = strand::eval::benchRig(640, 480);
     std::fprintf(stderr, "project %d cv::projectPoints (%d frames) ... ", n, frames);
     std::vector<cv::Point3f> pts;
     for (const auto& f : samples) {
@@ -281,8 +281,8 @@ class StereoBench {
 
   void baselineDeproject(int n) {
     const int frames = framesFor(nullptr, n, frames_);
-    const auto samples = strand::host::benchFrames(n);
-    const strand::geometry::StereoRig rig = strand::host::benchRig(640, 480);
+    const auto samples = strand::eval::benchFrames(n);
+    const strand::geometry::StereoRig rig = strand::eval::benchRig(640, 480);
     const auto proj = strand::geometry::projectStereo(rig, samples);
     std::fprintf(stderr, "deproject %d host reference (%d frames) ... ", n, frames);
     const auto t = timeWall(frames, [&] {
@@ -367,14 +367,14 @@ class StereoBench {
 
 int main(int argc, char** argv) {
   try {
-    strand::host::Args args(argc, argv, 1, {"out", "sizes", "points", "frames", "backends"}, {});
+    strand::cli::Args args(argc, argv, 1, {"out", "sizes", "points", "frames", "backends"}, {});
     std::vector<std::pair<int, int>> sizes;
     for (const auto& s : splitComma(args.value("sizes", "640x480,1920x1080"))) {
-      sizes.push_back(strand::host::parseSize(s));
+      sizes.push_back(strand::cli::parseSize(s));
     }
     std::vector<int> points;
     for (const auto& s : splitComma(args.value("points", "4096,65536"))) {
-      points.push_back(strand::host::parseInt(s, "--points"));
+      points.push_back(strand::cli::parseInt(s, "--points"));
       strand::require(points.back() > 0, strand::ErrorCode::InvalidArgument, "--points", "must be positive");
     }
     const int frames = args.integer("frames", 0);

@@ -10,7 +10,7 @@
 //                [--backends cpu,vulkan,opencl] [--no-skimage] [--in-flight 1|2]
 //
 // Stage times are the stage timers of frames run one at a time (--in-flight
-// 1, the default). With two frames in flight (what host::benchStage and
+// 1, the default). With two frames in flight (what strand::eval::benchStage and
 // `strand bench` do) the cpu backend runs two frames at once on the same
 // cores, and each frame's timer then also counts the other frame's work.
 #include <algorithm>
@@ -33,35 +33,35 @@
 #include <opencv2/core/version.hpp>
 
 #include "opencv_baseline.hpp"
-#include "strand/convert.hpp"
+#include "strand/cli/args.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/stage_bench.hpp"
+#include "strand/eval/synthetic_scene.hpp"
+#include "strand/io/convert.hpp"
+#include "strand/io/image_io.hpp"
+#include "strand/io/json.hpp"
 #include "strand/pipeline.hpp"
 #include "strand/segmentation.hpp"
 #include "strand/stages.hpp"
-#include "strand_host/args.hpp"
-#include "strand_host/image_io.hpp"
-#include "strand_host/json.hpp"
-#include "strand_host/stage_bench.hpp"
-#include "strand_host/synthetic_scene.hpp"
 
 #ifndef STRAND_BENCH_SOURCE_DIR
 #define STRAND_BENCH_SOURCE_DIR "bench"
 #endif
 
 namespace fs = std::filesystem;
-using strand::host::Json;
-using strand::host::StageBenchConfig;
-using strand::host::StageBenchResult;
+using strand::eval::StageBenchConfig;
+using strand::eval::StageBenchResult;
+using strand::io::Json;
 
 namespace {
 
-constexpr std::uint32_t kSceneSeed = 11;   // the seed benchStage uses
+constexpr std::uint32_t kSceneSeed = 11;   // the seed strand::eval::benchStage uses
 const char* kPython = "/usr/bin/python3";  // Debian's, with python3-skimage
 
 struct Case {
   std::string id;     // frangi-1 | frangi-5 | blur | segment
-  std::string stage;  // benchStage stage
+  std::string stage;  // strand::eval::benchStage stage
   std::vector<float> sigmas;
 };
 
@@ -168,7 +168,7 @@ FramePlan planFor(const strand::DeviceInfo& info, int w, int h, int override) {
 }
 
 double median(std::vector<double> v) {
-  return strand::host::medianP90(std::move(v)).first;
+  return strand::eval::medianP90(std::move(v)).first;
 }
 
 // Pulls "key": number out of a flat JSON object (the python script's output).
@@ -190,11 +190,11 @@ std::string jsonString(const std::string& text, const std::string& key) {
   return text.substr(at + pat.size(), end - at - pat.size());
 }
 
-// host::benchStage with one frame in flight: each frame is submitted after
+// strand::eval::benchStage with one frame in flight: each frame is submitted after
 // the previous one finished, so a stage timer measures that stage alone.
 StageBenchResult benchSerial(strand::Backend& backend, const StageBenchConfig& cfg) {
   const strand::Image frame =
-      strand::toGrey(strand::host::makeSutureScene(cfg.width, cfg.height, kSceneSeed));
+      strand::io::toGrey(strand::eval::makeSutureScene(cfg.width, cfg.height, kSceneSeed));
   const bool withBlur = cfg.stage != "frangi";
   strand::PipelineOptions opt;
   opt.framesInFlight = 1;
@@ -224,7 +224,7 @@ StageBenchResult benchSerial(strand::Backend& backend, const StageBenchConfig& c
   r.width = cfg.width;
   r.height = cfg.height;
   r.frames = static_cast<int>(samples.size());
-  std::tie(r.medianMs, r.p90Ms) = strand::host::medianP90(samples);
+  std::tie(r.medianMs, r.p90Ms) = strand::eval::medianP90(samples);
   r.mpixPerS = r.medianMs > 0 ? cfg.width * static_cast<double>(cfg.height) / (r.medianMs * 1000.0) : 0.0;
   return r;
 }
@@ -335,7 +335,7 @@ void Bench::benchBackend(strand::Backend& backend, int w, int h) {
     cfg.blur.sigma = 1.5f;
     cfg.blur.mode = strand::BlurMode::Sign;
     try {
-      row.r = inFlight_ == 1 ? benchSerial(backend, cfg) : strand::host::benchStage(backend, cfg);
+      row.r = inFlight_ == 1 ? benchSerial(backend, cfg) : strand::eval::benchStage(backend, cfg);
     } catch (const std::exception& e) {
       row.error = e.what();
       row.r.stage = c.stage;
@@ -357,7 +357,7 @@ void Bench::benchOpenCv(int w, int h, const Case& c) {
   const int warmup = 2;
   progress(std::to_string(w) + "x" + std::to_string(h) + " " + c.id + " opencv-baseline (" +
            std::to_string(frames) + " frames)");
-  const cv::Mat src = strand::toMat(strand::toGrey(strand::host::makeSutureScene(w, h, kSceneSeed)));
+  const cv::Mat src = strand::io::toMat(strand::io::toGrey(strand::eval::makeSutureScene(w, h, kSceneSeed)));
   strand::FrangiParams params;
   params.sigmas = c.sigmas;
   strand::bench::BaselineScratch scratch = strand::bench::prepareBaseline(params);
@@ -386,7 +386,7 @@ void Bench::benchOpenCv(int w, int h, const Case& c) {
   row.r.width = w;
   row.r.height = h;
   row.r.frames = frames;
-  std::tie(row.r.medianMs, row.r.p90Ms) = strand::host::medianP90(total);
+  std::tie(row.r.medianMs, row.r.p90Ms) = strand::eval::medianP90(total);
   row.r.mpixPerS = w * static_cast<double>(h) / (row.r.medianMs * 1000.0);
   row.filterMs = median(filter);
   done(row);
@@ -411,7 +411,7 @@ void Bench::benchSkimage(int w, int h) {
   row.r.medianMs = row.r.p90Ms = row.r.mpixPerS = std::nan("");
   try {
     const fs::path png = out_ / ("scene_" + std::to_string(w) + "x" + std::to_string(h) + ".png");
-    strand::host::writePicture(png.string(), strand::host::makeSutureScene(w, h, kSceneSeed));
+    strand::io::writePicture(png.string(), strand::eval::makeSutureScene(w, h, kSceneSeed));
     const std::string script = std::string(STRAND_BENCH_SOURCE_DIR) + "/skimage_frangi.py";
     const std::string cmd = std::string(kPython) + " " + shellQuote(script) + " " + shellQuote(png.string()) +
                             " 2 " + std::to_string(runs);
@@ -446,8 +446,8 @@ void Bench::checkBaselineAgreement(int w, int h) {
     if (b->kind() == strand::BackendKind::Cpu) cpu = b.get();
   }
   if (!cpu) return;
-  const strand::Image grey = strand::toGrey(strand::host::makeSutureScene(w, h, kSceneSeed));
-  const cv::Mat src = strand::toMat(grey);
+  const strand::Image grey = strand::io::toGrey(strand::eval::makeSutureScene(w, h, kSceneSeed));
+  const cv::Mat src = strand::io::toMat(grey);
   for (const auto& sigmas : {kOneScale, kFiveScales}) {
     strand::FrangiParams params;
     params.sigmas = sigmas;
@@ -669,8 +669,8 @@ int Bench::run() {
 
 int main(int argc, char** argv) {
   try {
-    strand::host::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends", "in-flight"},
-                            {"no-skimage", "help"});
+    strand::cli::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends", "in-flight"},
+                           {"no-skimage", "help"});
     if (args.flag("help") || !args.positional().empty()) {
       std::printf(
           "usage: strand_bench [--out DIR] [--sizes 640x480,1920x1080] [--frames N]\n"
@@ -679,7 +679,7 @@ int main(int argc, char** argv) {
     }
     std::vector<std::pair<int, int>> sizes;
     for (const auto& s : splitComma(args.value("sizes", "640x480,1920x1080"))) {
-      sizes.push_back(strand::host::parseSize(s));
+      sizes.push_back(strand::cli::parseSize(s));
     }
     const int frames = args.integer("frames", 0);  // 0: per-backend defaults
     strand::require(!args.value("frames") || frames >= 1, strand::ErrorCode::InvalidArgument, "--frames",

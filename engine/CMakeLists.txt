@@ -101,10 +101,11 @@ target_include_directories(strand_engine
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(strand_engine PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120
                                                 CL_HPP_MINIMUM_OPENCL_VERSION=120)
+# No OpenCV here: cv::Mat interop lives in host/io, so users of the engine
+# (the C API, the GStreamer element) do not inherit it.
 target_link_libraries(strand_engine
-  PUBLIC ${OpenCV_LIBS} Threads::Threads
+  PUBLIC Threads::Threads
   PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen)
-target_include_directories(strand_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # The cpu kernels' per-pixel loops vectorise only when math calls need not set
 # errno and selects may evaluate both sides (no trapping FP). Contraction into
 # FMA stays off so cpu and GPU round every product the same way.

@@ -1,10 +1,16 @@
-# Host layer: image I/O, CLI commands. strand_host is a library so the tests
-# can drive the same code as the command line.
-file(GLOB STRAND_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
-add_library(strand_host STATIC ${STRAND_HOST_SOURCES})
-target_include_directories(strand_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(strand_host PUBLIC strand_engine Eigen3::Eigen PRIVATE strand_warnings TIFF::TIFF)
+# The host side: one static library per domain folder, each with its own
+# include folder (include/strand/<domain>/) and namespace (strand::<domain>).
+# Dependencies run one way and only through target links, so a header of a
+# domain that a target does not link is not on its include path:
+#
+#   engine <- io <- geometry <- tracking <- cli
+#               \-- motion -----------------/
+#   eval (accuracy, synthetic scenes, bench helpers) <- cli, tests, bench
+include(${PROJECT_SOURCE_DIR}/cmake/strand_host_library.cmake)
 
-add_executable(strand ${CMAKE_CURRENT_SOURCE_DIR}/cli/main.cpp)
-target_link_libraries(strand PRIVATE strand_host strand_warnings)
-set_target_properties(strand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+add_subdirectory(io)
+add_subdirectory(geometry)
+add_subdirectory(motion)
+add_subdirectory(tracking)
+add_subdirectory(eval)
+add_subdirectory(cli)

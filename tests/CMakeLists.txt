@@ -6,7 +6,10 @@ file(GLOB STRAND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 add_library(strand_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 # Tests reach the engine internals (cpu kernels, per-pixel math) like ncnn's do.
 target_include_directories(strand_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
-target_link_libraries(strand_test_support PUBLIC strand_engine strand_host GTest::gtest PRIVATE strand_warnings)
+target_link_libraries(strand_test_support
+  PUBLIC strand_engine strand_io strand_geometry strand_motion strand_tracking strand_eval strand_cli
+         ${OpenCV_LIBS} GTest::gtest
+  PRIVATE strand_warnings)
 
 # lavapipe and PoCL run on the CPU: support/test_main.cpp pins their
 # thread counts to the CI machine's two cores and keeps PoCL's kernel cache
@@ -21,7 +24,7 @@ target_compile_definitions(strand_test_main PRIVATE
 foreach(src IN LISTS STRAND_TEST_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE strand_test_support strand_host strand_test_main strand_warnings)
+  target_link_libraries(${name} PRIVATE strand_test_support strand_test_main strand_warnings)
   add_dependencies(${name} strand)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

@@ -6,9 +6,9 @@
 #include <opencv2/core.hpp>
 
 #include "cpu/cpu_backend.hpp"
-#include "strand/convert.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/io/convert.hpp"
 #include "strand/segmentation.hpp"
 
 using namespace strand;
@@ -37,7 +37,7 @@ TEST(BadInput, EmptyImage) {
   auto be = cpu::create();
   EXPECT_TRUE(
       contains(errorOf([&] { segment(*be, Image(), FrangiParams{}); }, ErrorCode::InvalidImage), "empty"));
-  EXPECT_TRUE(contains(errorOf([&] { toGrey(cv::Mat()); }, ErrorCode::InvalidImage), "empty"));
+  EXPECT_TRUE(contains(errorOf([&] { io::toGrey(cv::Mat()); }, ErrorCode::InvalidImage), "empty"));
 }
 
 TEST(BadInput, NonPositiveSigma) {
@@ -67,18 +67,19 @@ TEST(BadInput, NonFinitePixels) {
       contains(errorOf([&] { segment(*be, img, FrangiParams{}); }, ErrorCode::InvalidImage), "non-finite"));
   cv::Mat m(48, 64, CV_32F, cv::Scalar(0.5));
   m.at<float>(5, 6) = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_TRUE(contains(errorOf([&] { toGrey(m); }, ErrorCode::InvalidImage), "non-finite"));
+  EXPECT_TRUE(contains(errorOf([&] { io::toGrey(m); }, ErrorCode::InvalidImage), "non-finite"));
 }
 
 TEST(BadInput, UnsupportedPixelType) {
   EXPECT_TRUE(
-      contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_64F, cv::Scalar(0))); }, ErrorCode::InvalidImage),
+      contains(errorOf([&] { io::toGrey(cv::Mat(8, 8, CV_64F, cv::Scalar(0))); }, ErrorCode::InvalidImage),
                "unsupported pixel type"));
   EXPECT_TRUE(
-      contains(errorOf([&] { toGrey(cv::Mat(8, 8, CV_8SC1, cv::Scalar(0))); }, ErrorCode::InvalidImage),
+      contains(errorOf([&] { io::toGrey(cv::Mat(8, 8, CV_8SC1, cv::Scalar(0))); }, ErrorCode::InvalidImage),
                "unsupported pixel type"));
-  EXPECT_TRUE(contains(
-      errorOf([&] { toGrey(cv::Mat(8, 8, CV_8UC2, cv::Scalar(0))); }, ErrorCode::InvalidImage), "channel"));
+  EXPECT_TRUE(
+      contains(errorOf([&] { io::toGrey(cv::Mat(8, 8, CV_8UC2, cv::Scalar(0))); }, ErrorCode::InvalidImage),
+               "channel"));
 }
 
 TEST(BadInput, MissingBackendOrDevice) {
@@ -105,14 +106,14 @@ TEST(BadInput, MissingBackendOrDevice) {
 
 TEST(Convert, IntegerTypesMapToUnitRange) {
   cv::Mat u8(2, 2, CV_8UC1, cv::Scalar(255));
-  EXPECT_FLOAT_EQ(toGrey(u8).at(0, 0), 1.0f);
+  EXPECT_FLOAT_EQ(io::toGrey(u8).at(0, 0), 1.0f);
   cv::Mat u16(2, 2, CV_16UC1, cv::Scalar(65535 / 5));
-  EXPECT_NEAR(toGrey(u16).at(1, 1), 0.2f, 1e-4f);
+  EXPECT_NEAR(io::toGrey(u16).at(1, 1), 0.2f, 1e-4f);
   cv::Mat bgr(2, 2, CV_8UC3, cv::Scalar(0, 0, 255));  // pure red
-  EXPECT_NEAR(toGrey(bgr).at(0, 0), 0.299f, 1e-3f);
-  GreyOptions pick;
+  EXPECT_NEAR(io::toGrey(bgr).at(0, 0), 0.299f, 1e-3f);
+  io::GreyOptions pick;
   pick.channel = 2;
-  EXPECT_FLOAT_EQ(toGrey(bgr, pick).at(0, 0), 1.0f);
+  EXPECT_FLOAT_EQ(io::toGrey(bgr, pick).at(0, 0), 1.0f);
   pick.channel = 3;
-  EXPECT_THROW(toGrey(bgr, pick), Error);
+  EXPECT_THROW(io::toGrey(bgr, pick), Error);
 }

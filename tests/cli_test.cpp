@@ -12,10 +12,10 @@
 #include <sstream>
 
 #include "cpu/cpu_backend.hpp"
-#include "strand/convert.hpp"
+#include "strand/eval/synthetic_scene.hpp"
+#include "strand/io/convert.hpp"
+#include "strand/io/float_tiff.hpp"
 #include "strand/segmentation.hpp"
-#include "strand_host/float_tiff.hpp"
-#include "strand_host/synthetic_scene.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -34,7 +34,7 @@ class Cli : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("strand_cli_" + std::to_string(::getpid()) + "_" +
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
-    scene_ = host::makeSutureScene(128, 96, 3);
+    scene_ = eval::makeSutureScene(128, 96, 3);
     cv::imwrite(path("scene.png"), scene_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -68,12 +68,12 @@ TEST_F(Cli, FrangiOutputsReadBack) {
   p.sigmas = {1.5f, 2.5f};
   p.polarity = Polarity::Dark;
   auto be = cpu::create();
-  const auto ref = segment(*be, toGrey(scene_), p);
-  EXPECT_EQ(test::maxAbsDiff(fromMat(v), ref.vesselness), 0.0f);
-  const Image d = host::readFloatTiffFile(path("d.tif"));
+  const auto ref = segment(*be, io::toGrey(scene_), p);
+  EXPECT_EQ(test::maxAbsDiff(io::fromMat(v), ref.vesselness), 0.0f);
+  const Image d = io::readFloatTiffFile(path("d.tif"));
   EXPECT_EQ(d.channels(), 2);
   EXPECT_EQ(test::maxAbsDiff(d, ref.direction), 0.0f);
-  EXPECT_EQ(test::maxAbsDiff(host::readFloatTiffFile(path("s.tif")), ref.scale), 0.0f);
+  EXPECT_EQ(test::maxAbsDiff(io::readFloatTiffFile(path("s.tif")), ref.scale), 0.0f);
 }
 
 TEST_F(Cli, BlurredDirectionIsWrittenWithBlur) {
@@ -84,8 +84,8 @@ TEST_F(Cli, BlurredDirectionIsWrittenWithBlur) {
   FrangiParams p;
   p.sigmas = {2.0f};
   auto be = cpu::create();
-  const auto ref = segment(*be, toGrey(scene_), p, BlurParams{1.5f, BlurMode::Tensor});
-  EXPECT_EQ(test::maxAbsDiff(host::readFloatTiffFile(path("d.tif")), ref.blurred), 0.0f);
+  const auto ref = segment(*be, io::toGrey(scene_), p, BlurParams{1.5f, BlurMode::Tensor});
+  EXPECT_EQ(test::maxAbsDiff(io::readFloatTiffFile(path("d.tif")), ref.blurred), 0.0f);
 }
 
 TEST_F(Cli, SixteenBitAndColourInputs) {
@@ -95,7 +95,7 @@ TEST_F(Cli, SixteenBitAndColourInputs) {
   ASSERT_EQ(run("frangi " + path("s16.png") + " " + path("a.tif") + " --backend cpu").code, 0);
   ASSERT_EQ(run("frangi " + path("scene.png") + " " + path("b.tif") + " --backend cpu").code, 0);
   // 8-bit x 257 / 65535 == 8-bit / 255: identical results.
-  EXPECT_LT(test::maxAbsDiff(host::readFloatTiffFile(path("a.tif")), host::readFloatTiffFile(path("b.tif"))),
+  EXPECT_LT(test::maxAbsDiff(io::readFloatTiffFile(path("a.tif")), io::readFloatTiffFile(path("b.tif"))),
             1e-9f);
   cv::Mat bgr;
   cv::cvtColor(scene_, bgr, cv::COLOR_GRAY2BGR);

@@ -55,7 +55,7 @@ TEST(DirectionalBlur, SignFlipsDoNotCancel) {
     cpu::directionalBlur(src.data(), dst.data(), w, h, {1.5f, mode});
     for (std::size_t i = 0; i < src.size(); i += 2) {
       EXPECT_NEAR(std::hypot(dst[i], dst[i + 1]), 1.0f, 1e-4f);
-      EXPECT_LT(orientationErrorDeg(dst[i], dst[i + 1], ux, uy), 0.01);
+      EXPECT_LT(eval::orientationErrorDeg(dst[i], dst[i + 1], ux, uy), 0.01);
     }
   }
 }

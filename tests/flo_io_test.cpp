@@ -10,8 +10,8 @@
 #include <fstream>
 
 #include "strand/error.hpp"
-#include "strand_host/flo_io.hpp"
-#include "strand_host/flow_visualize.hpp"
+#include "strand/io/flo_io.hpp"
+#include "strand/io/flow_visualize.hpp"
 
 using namespace strand;
 namespace fs = std::filesystem;
@@ -37,7 +37,7 @@ class FloIo : public ::testing::Test {
   }
   void expectIo(const std::string& name, const std::string& mention) const {
     try {
-      (void)host::readFlo(path(name));
+      (void)io::readFlo(path(name));
       ADD_FAILURE() << name << ": no error";
     } catch (const Error& e) {
       EXPECT_EQ(e.code(), ErrorCode::Io) << e.what();
@@ -61,13 +61,13 @@ Image field(int w, int h) {
 
 TEST_F(FloIo, RoundTripIsExact) {
   const Image f = field(13, 7);
-  host::writeFlo(path("a.flo"), f);
+  io::writeFlo(path("a.flo"), f);
   const auto bytes = readBytes("a.flo");
   ASSERT_EQ(bytes.size(), 12u + 13 * 7 * 8);
   float tag;
   std::memcpy(&tag, bytes.data(), 4);  // little-endian host (x86, ARM)
   EXPECT_EQ(tag, 202021.25f);
-  const Image g = host::readFlo(path("a.flo"));
+  const Image g = io::readFlo(path("a.flo"));
   ASSERT_EQ(g.width(), 13);
   ASSERT_EQ(g.height(), 7);
   ASSERT_EQ(g.channels(), 2);
@@ -77,11 +77,11 @@ TEST_F(FloIo, RoundTripIsExact) {
 TEST_F(FloIo, UnknownFlowMarkerIsKept) {
   Image f = field(4, 3);
   f.at(1, 1, 0) = 1e10f;
-  host::writeFlo(path("u.flo"), f);
-  const Image g = host::readFlo(path("u.flo"));
-  EXPECT_FALSE(host::isKnownFlow(g.at(1, 1, 0), g.at(1, 1, 1)));
-  EXPECT_TRUE(host::isKnownFlow(g.at(0, 0, 0), g.at(0, 0, 1)));
-  EXPECT_FALSE(host::isKnownFlow(std::nanf(""), 0.0f));
+  io::writeFlo(path("u.flo"), f);
+  const Image g = io::readFlo(path("u.flo"));
+  EXPECT_FALSE(io::isKnownFlow(g.at(1, 1, 0), g.at(1, 1, 1)));
+  EXPECT_TRUE(io::isKnownFlow(g.at(0, 0, 0), g.at(0, 0, 1)));
+  EXPECT_FALSE(io::isKnownFlow(std::nanf(""), 0.0f));
 }
 
 TEST_F(FloIo, CorruptFiles) {
@@ -91,7 +91,7 @@ TEST_F(FloIo, CorruptFiles) {
   // A PNG signature where the tag should be.
   writeBytes("png.flo", {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13});
   expectIo("png.flo", "tag is not 202021.25");
-  host::writeFlo(path("good.flo"), field(5, 4));
+  io::writeFlo(path("good.flo"), field(5, 4));
   auto bytes = readBytes("good.flo");
   auto negative = bytes;
   negative[4] = 0xff, negative[5] = 0xff, negative[6] = 0xff, negative[7] = 0xff;  // width -1
@@ -110,7 +110,7 @@ TEST_F(FloIo, CorruptFiles) {
 }
 
 TEST_F(FloIo, TruncatedFile) {
-  host::writeFlo(path("good.flo"), field(5, 4));
+  io::writeFlo(path("good.flo"), field(5, 4));
   auto bytes = readBytes("good.flo");
   bytes.resize(bytes.size() - 3);
   writeBytes("cut.flo", bytes);
@@ -122,13 +122,13 @@ TEST_F(FloIo, TruncatedFile) {
 
 TEST_F(FloIo, WriteErrors) {
   try {
-    host::writeFlo(path("x.flo"), Image(4, 4, 1));
+    io::writeFlo(path("x.flo"), Image(4, 4, 1));
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::InvalidImage);
   }
   try {
-    host::writeFlo(path("no/such/dir/x.flo"), field(2, 2));
+    io::writeFlo(path("no/such/dir/x.flo"), field(2, 2));
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Io);
@@ -143,7 +143,7 @@ TEST(FlowColourWheel, DirectionsAndMagnitude) {
   f.at(2, 0, 1) = 1;   // down
   f.at(3, 0, 1) = -1;  // up
   // pixel 4: zero flow -> white
-  const cv::Mat pic = host::flowColourWheel(f, 1.0f);
+  const cv::Mat pic = io::flowColourWheel(f, 1.0f);
   ASSERT_EQ(pic.type(), CV_8UC3);
   const auto bgr = [&](int x) { return pic.at<cv::Vec3b>(0, x); };
   EXPECT_EQ(bgr(4), cv::Vec3b(255, 255, 255));
@@ -158,5 +158,5 @@ TEST(FlowColourWheel, DirectionsAndMagnitude) {
   // Unknown flow is black.
   Image u(1, 1, 2);
   u.at(0, 0, 0) = 1e10f;
-  EXPECT_EQ(host::flowColourWheel(u).at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(io::flowColourWheel(u).at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
 }

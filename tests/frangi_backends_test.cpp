@@ -17,13 +17,13 @@ namespace {
 
 Image testImage() {
   // Straight and crossing lines, a ring, texture noise: 128x96.
-  std::vector<LineSpec> lines{
+  std::vector<eval::LineSpec> lines{
       {40.2, 30.5, 0.3, 1.5, 0.35}, {80.0, 50.0, 1.9, 2.0, 0.3}, {64.0, 48.0, 2.6, 1.2, -0.25}};
-  Image img = renderLines(128, 96, lines, 0.4);
-  Image ring = renderCircle(128, 96, 70.0, 45.0, 25.0, 1.5, 0.2, 0.0);
+  Image img = eval::renderLines(128, 96, lines, 0.4);
+  Image ring = eval::renderCircle(128, 96, 70.0, 45.0, 25.0, 1.5, 0.2, 0.0);
   for (int y = 0; y < 96; ++y)
     for (int x = 0; x < 128; ++x) img.at(x, y) += ring.at(x, y);
-  addNoise(img, 0.02, 3);
+  eval::addNoise(img, 0.02, 3);
   return img;
 }
 
@@ -60,8 +60,8 @@ void expectAgree(const SegmentationResult& ref, const SegmentationResult& got, c
     for (int x = 0; x < ref.vesselness.width(); ++x) {
       if (ref.vesselness.at(x, y) <= 0.01f * vmax) continue;
       worstDir =
-          std::max(worstDir, orientationErrorDeg(ref.direction.at(x, y, 0), ref.direction.at(x, y, 1),
-                                                 got.direction.at(x, y, 0), got.direction.at(x, y, 1)));
+          std::max(worstDir, eval::orientationErrorDeg(ref.direction.at(x, y, 0), ref.direction.at(x, y, 1),
+                                                       got.direction.at(x, y, 0), got.direction.at(x, y, 1)));
       if (ref.scale.at(x, y) != got.scale.at(x, y)) ++mismatchedScale;
     }
   }
@@ -119,7 +119,7 @@ TEST(FrangiBackends, OddSizesAndTinyImages) {
     auto be = makeBackend(kind, &why);
     ASSERT_TRUE(be) << why;
     for (auto [w, h] : {std::pair{67, 33}, std::pair{9, 9}, std::pair{130, 17}}) {
-      Image img = renderLines(w, h, {{w / 2.0, h / 2.0, 0.8, 1.0, 0.4}}, 0.2);
+      Image img = eval::renderLines(w, h, {{w / 2.0, h / 2.0, 0.8, 1.0, 0.4}}, 0.2);
       FrangiParams p;
       p.sigmas = {1.0f, 2.0f};
       if (2 * FrangiParams::radiusFor(2.0f) + 1 > std::min(w, h)) p.sigmas = {1.0f};

@@ -9,7 +9,8 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/mirror_calibration.hpp"
+#include "strand/geometry/mirror_calibration.hpp"
+#include "strand/tracking/mirror_tracker.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -269,7 +270,7 @@ TEST(MirrorCalibration, TrackerReRunsEveryFrame) {
   spec.kind = PatternKind::Circles;
   spec.grid = {8, 6};
   spec.spacing = s.spacing;
-  MirrorTracker tracker(s.camera, spec, s.nominal);
+  tracking::MirrorTracker tracker(s.camera, spec, s.nominal);
   Scene sc = makeScene(s, rng, 0.2);
   const MirrorParams start = sc.truth;
   std::normal_distribution<double> noise(0, 0.2);

@@ -13,9 +13,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "strand_host/geometry/mirror_calibration.hpp"
-#include "strand_host/geometry/rig_io.hpp"
-#include "strand_host/geometry/synthetic_target.hpp"
+#include "strand/eval/synthetic_target.hpp"
+#include "strand/geometry/mirror_calibration.hpp"
+#include "strand/geometry/rig_io.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -53,9 +53,9 @@ const Frame& frame() {
     p.R = p.R * Eigen::AngleAxisd(6 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     p.t = centre - p.R * Eigen::Vector3d(105, 75, 0);
     fr.image = cv::Mat(1080, 1920, CV_8UC1, cv::Scalar(100));
-    drawTarget(fr.image, View{fr.camera, Pose{}}, fr.grid, p, cv::Rect(0, 0, 960, 1080), 2);
+    eval::drawTarget(fr.image, View{fr.camera, Pose{}}, fr.grid, p, cv::Rect(0, 0, 960, 1080), 2);
     fr.directOnly = fr.image.clone();
-    drawTarget(fr.image, virtualView(fr.camera, fr.truth), fr.grid, p, cv::Rect(960, 0, 960, 1080), 2);
+    eval::drawTarget(fr.image, virtualView(fr.camera, fr.truth), fr.grid, p, cv::Rect(960, 0, 960, 1080), 2);
     return fr;
   }();
   return f;

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/mirror.hpp"
+#include "strand/geometry/mirror.hpp"
 
 using namespace strand;
 using namespace strand::geometry;

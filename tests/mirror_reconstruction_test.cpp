@@ -9,7 +9,7 @@
 #include <cmath>
 #include <random>
 
-#include "strand_host/geometry/mirror_calibration.hpp"
+#include "strand/geometry/mirror_calibration.hpp"
 
 using namespace strand;
 using namespace strand::geometry;

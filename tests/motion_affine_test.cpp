@@ -9,8 +9,8 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/motion/affine_motion.hpp"
-#include "strand_host/motion/synthetic_motion.hpp"
+#include "strand/eval/synthetic_motion.hpp"
+#include "strand/motion/affine_motion.hpp"
 
 using namespace strand;
 using namespace strand::motion;
@@ -38,14 +38,14 @@ double fieldError(const AffineMotion& a, const AffineMotion& b, int w, int h) {
 // The needle scene plus a large object that moves by (3, -2) px on top of
 // the probe motion: one-sided contamination, the kind that biases a plain
 // least-squares fit.
-NeedleFlow contaminatedScene(double noise, double outliers, std::uint32_t seed) {
-  NeedleFlowScene s;
+eval::NeedleFlow contaminatedScene(double noise, double outliers, std::uint32_t seed) {
+  eval::NeedleFlowScene s;
   s.tissue = probeMotion();
   s.speed = 2.0;
   s.noise = noise;
   s.outlierFraction = outliers;
   s.seed = seed;
-  NeedleFlow f = makeNeedleFlow(s);
+  eval::NeedleFlow f = eval::makeNeedleFlow(s);
   for (int y = 55; y < 90; ++y) {
     for (int x = 80; x < 125; ++x) {
       if (f.outliers.at(x, y)) continue;
@@ -62,7 +62,7 @@ TEST(MotionAffine, ExactAffineIsRecoveredThroughLocalMotionAndOutliers) {
   // No noise: the only error left is the float32 storage of the flow
   // (~1e-7 relative, flows < 5 px) and the stopping rule, which is set to
   // 1e-7 px here. 1e-5 px leaves two orders of margin.
-  const NeedleFlow f = contaminatedScene(0.0, 0.15, 3);
+  const eval::NeedleFlow f = contaminatedScene(0.0, 0.15, 3);
   AffineFitParams p;
   p.tolerance = 1e-7;
   const AffineFitResult r = fitAffineMotion(f.flow, p);
@@ -83,7 +83,7 @@ TEST(MotionAffine, NoisyAffineWithinStandardErrorBounds) {
   //                      = sigma sqrt(6.9 / N) = 1.4e-3 px per component.
   // Tukey's 95% efficiency adds ~3%. Bounds at ~5 standard errors: 1e-4 for
   // the slopes, 0.01 px for the field (vector norm) anywhere on the image.
-  const NeedleFlow f = contaminatedScene(0.05, 0.15, 7);
+  const eval::NeedleFlow f = contaminatedScene(0.05, 0.15, 7);
   const AffineFitResult r = fitAffineMotion(f.flow);
   const AffineMotion truth = probeMotion();
   std::printf(
@@ -117,10 +117,10 @@ TEST(MotionAffine, NoisyAffineWithinStandardErrorBounds) {
 }
 
 TEST(MotionAffine, SubtractingLeavesTheLocalMotion) {
-  NeedleFlowScene s;
+  eval::NeedleFlowScene s;
   s.tissue = probeMotion();
   s.speed = 1.5;
-  const NeedleFlow f = makeNeedleFlow(s);
+  const eval::NeedleFlow f = eval::makeNeedleFlow(s);
   const Image residual = subtractAffine(f.flow, fitAffineMotion(f.flow).motion);
   double background = 0, bandError = 0;
   for (int y = 0; y < 96; ++y) {
@@ -168,7 +168,7 @@ TEST(MotionAffine, MaskSelectsThePixelsUsed) {
 }
 
 TEST(MotionAffine, IterationLimitIsReportedNotHidden) {
-  const NeedleFlow f = contaminatedScene(0.05, 0.15, 11);
+  const eval::NeedleFlow f = contaminatedScene(0.05, 0.15, 11);
   AffineFitParams p;
   p.maxIterations = 1;
   const AffineFitResult r = fitAffineMotion(f.flow, p);

@@ -14,9 +14,9 @@
 #include <random>
 #include <sstream>
 
-#include "strand_host/motion/affine_motion.hpp"
-#include "strand_host/motion/label_mask.hpp"
-#include "strand_host/motion/synthetic_motion.hpp"
+#include "strand/eval/synthetic_motion.hpp"
+#include "strand/motion/affine_motion.hpp"
+#include "strand/motion/label_mask.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -60,13 +60,13 @@ class MotionCli : public ::testing::Test {
     // f2(x) = f1(x - w(x)) (exact for the constant-flow band, 0.01 px off
     // for the affine part). Made 16 px larger on each side and cropped, so
     // the content that enters the frame at the borders is real texture.
-    NeedleFlowScene s;
+    eval::NeedleFlowScene s;
     s.width = 160;
     s.height = 128;
     s.entry += Eigen::Vector2d(16, 16);
     s.tissue.a = {0.6, 0.008, -0.004, -0.4, 0.003, 0.01};
     s.speed = 2.0;
-    const NeedleFlow big = makeNeedleFlow(s);
+    const eval::NeedleFlow big = eval::makeNeedleFlow(s);
     // The same motion in the crop's coordinates x' = x - 16.
     tissue_ = s.tissue;
     tissue_.a[0] = s.tissue.at(16, 16).x();

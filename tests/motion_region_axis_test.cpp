@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "strand/error.hpp"
-#include "strand_host/motion/region_axis.hpp"
-#include "strand_host/motion/synthetic_motion.hpp"
+#include "strand/eval/synthetic_motion.hpp"
+#include "strand/motion/region_axis.hpp"
 
 using namespace strand;
 using namespace strand::motion;
@@ -20,15 +20,15 @@ double angleBetweenDeg(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / kPi;
 }
 
-NeedleFlow band(double angleDeg, Eigen::Vector2d entry, double length, double width) {
-  NeedleFlowScene s;
+eval::NeedleFlow band(double angleDeg, Eigen::Vector2d entry, double length, double width) {
+  eval::NeedleFlowScene s;
   s.width = 160;
   s.height = 120;
   s.entry = entry;
   s.angleDeg = angleDeg;
   s.length = length;
   s.bandWidth = width;
-  return makeNeedleFlow(s);
+  return eval::makeNeedleFlow(s);
 }
 
 }  // namespace
@@ -44,7 +44,7 @@ TEST(MotionAxis, BandDirectionAndTip) {
   for (double deg = 0; deg < 360; deg += 15) {
     const Eigen::Vector2d d(std::cos(deg * kPi / 180), std::sin(deg * kPi / 180));
     const Eigen::Vector2d entry = Eigen::Vector2d(80, 60) - 35 * d;
-    const NeedleFlow f = band(deg, entry, 70, 6);
+    const eval::NeedleFlow f = band(deg, entry, 70, 6);
     // Reference: the insertion direction give or take 60 degrees.
     const Eigen::Vector2d ref(std::cos((deg + 60) * kPi / 180), std::sin((deg + 60) * kPi / 180));
     const RegionAxis a = regionAxis(f.truth, ref);
@@ -61,7 +61,7 @@ TEST(MotionAxis, BandDirectionAndTip) {
 }
 
 TEST(MotionAxis, ReferenceChoosesTheEnd) {
-  const NeedleFlow f = band(30, {30, 30}, 60, 5);
+  const eval::NeedleFlow f = band(30, {30, 30}, 60, 5);
   const RegionAxis forward = regionAxis(f.truth, f.direction);
   const RegionAxis backward = regionAxis(f.truth, -f.direction);
   ASSERT_TRUE(forward.valid() && backward.valid());
@@ -72,7 +72,7 @@ TEST(MotionAxis, ReferenceChoosesTheEnd) {
 }
 
 TEST(MotionAxis, ZeroReferenceGivesACanonicalUnorientedAxis) {
-  const NeedleFlow f = band(200, {120, 80}, 60, 5);  // points left and up
+  const eval::NeedleFlow f = band(200, {120, 80}, 60, 5);  // points left and up
   const RegionAxis a = regionAxis(f.truth, Eigen::Vector2d::Zero());
   ASSERT_TRUE(a.valid());
   EXPECT_FALSE(a.oriented);

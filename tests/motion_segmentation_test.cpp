@@ -10,9 +10,9 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/motion/affine_motion.hpp"
-#include "strand_host/motion/motion_segmentation.hpp"
-#include "strand_host/motion/synthetic_motion.hpp"
+#include "strand/eval/synthetic_motion.hpp"
+#include "strand/motion/affine_motion.hpp"
+#include "strand/motion/motion_segmentation.hpp"
 
 using namespace strand;
 using namespace strand::motion;
@@ -67,7 +67,7 @@ std::size_t outside(const LabelMask& a, const LabelMask& b) {
 
 // The pipeline of Chen's section 4.1.3 from the flow on: robust affine
 // removal, then the cut.
-MotionSegmentation segmentScene(const NeedleFlow& f, const MotionSegmentationParams& p,
+MotionSegmentation segmentScene(const eval::NeedleFlow& f, const MotionSegmentationParams& p,
                                 const LabelMask& previous = {}) {
   const AffineFitResult a = fitAffineMotion(f.flow);
   return segmentMotion(subtractAffine(f.flow, a.motion), p, SegmentationInputs{previous, {}});
@@ -214,11 +214,11 @@ TEST(MotionSegmentation, NeedleBandThroughNoiseAndGlobalMotion) {
   // the mask stays inside dilate4(band) up to a few noise pixels, and the
   // IoU with the band is about |band| / |dilate4(band)|.
   for (std::uint32_t seed : {1u, 2u, 3u}) {
-    NeedleFlowScene sc;
+    eval::NeedleFlowScene sc;
     sc.tissue = probeMotion();
     sc.noise = 0.1;
     sc.seed = seed;
-    const NeedleFlow f = makeNeedleFlow(sc);
+    const eval::NeedleFlow f = eval::makeNeedleFlow(sc);
     const MotionSegmentation s = segmentScene(f, directed(f.direction));
     const LabelMask ring = dilate4(f.truth);
     const double predicted = static_cast<double>(f.truth.count()) / static_cast<double>(ring.count());
@@ -248,12 +248,12 @@ TEST(MotionSegmentation, SmoothBand) {
   // likelihood crosses xi_static where the blurred profile passes 1/3 of the
   // speed, ~0.7 px outside the band edge; the cut settles just outside,
   // where the flow flattens. Expected: the band plus about one pixel.
-  NeedleFlowScene sc;
+  eval::NeedleFlowScene sc;
   sc.tissue = probeMotion();
   sc.noise = 0.1;
   sc.edgeSoftness = 1.5;
   sc.seed = 4;
-  const NeedleFlow f = makeNeedleFlow(sc);
+  const eval::NeedleFlow f = eval::makeNeedleFlow(sc);
   const MotionSegmentation s = segmentScene(f, directed(f.direction));
   const LabelMask ring2 = dilate4(dilate4(f.truth));
   const double iou = intersectionOverUnion(s.mask, f.truth);
@@ -287,13 +287,13 @@ TEST(MotionSegmentation, IsolatedOutlierBecomesAPlus) {
 TEST(MotionSegmentation, DirectedModeIgnoresMotionAcrossTheInsertion) {
   // Band A moves along the insertion direction d; blob B (a pulsing vessel,
   // say) moves perpendicular to d. Directed: only A. Undirected: both.
-  NeedleFlowScene sc;
+  eval::NeedleFlowScene sc;
   sc.tissue = probeMotion();
   sc.noise = 0.05;
   sc.entry = {10, 15};
   sc.angleDeg = 20;
   sc.length = 55;
-  NeedleFlow f = makeNeedleFlow(sc);
+  eval::NeedleFlow f = eval::makeNeedleFlow(sc);
   const Eigen::Vector2d perp(-f.direction.y(), f.direction.x());
   LabelMask blob(128, 96);
   for (int y = 0; y < 96; ++y)
@@ -322,11 +322,11 @@ TEST(MotionSegmentation, TemporalPriorKeepsASlowNeedle) {
   // is static. With last frame's mask = the band, alpha = 3 makes it 2.1 > 1,
   // and cutting at its edge (lambda * 0.35 ~ 0.5 per pair) is cheaper than a
   // ring of static pixels (1 each): the mask is the band itself.
-  NeedleFlowScene sc;
+  eval::NeedleFlowScene sc;
   sc.tissue = probeMotion();
   sc.noise = 0.05;
   sc.speed = 0.35;
-  const NeedleFlow f = makeNeedleFlow(sc);
+  const eval::NeedleFlow f = eval::makeNeedleFlow(sc);
   MotionSegmentationParams p = directed(f.direction);
   EXPECT_LT(segmentScene(f, p).movingPixels, 5u);
   const MotionSegmentation withPrior = segmentScene(f, p, f.truth);
@@ -337,9 +337,9 @@ TEST(MotionSegmentation, TemporalPriorKeepsASlowNeedle) {
   p.alpha = 1.0;
   EXPECT_LT(segmentScene(f, p, f.truth).movingPixels, 5u);
   // The prior does not invent motion: last frame's mask over static tissue.
-  NeedleFlowScene still = sc;
+  eval::NeedleFlowScene still = sc;
   still.speed = 0;
-  const NeedleFlow g = makeNeedleFlow(still);
+  const eval::NeedleFlow g = eval::makeNeedleFlow(still);
   EXPECT_LT(segmentScene(g, directed(g.direction), g.truth).movingPixels, 5u);
 }
 
@@ -348,13 +348,13 @@ TEST(MotionSegmentation, InvalidPixelsAreStaticAndInert) {
   // a flow method leaves where the tissue leaves the field of view; the
   // band touches it. Marked invalid, the strip is static and the band's
   // segmentation is what it is without the strip.
-  NeedleFlowScene sc;
+  eval::NeedleFlowScene sc;
   sc.tissue = probeMotion();
   sc.entry = {60, 40};
   sc.angleDeg = 0;
   sc.length = 80;  // runs into the strip
   sc.noise = 0.05;
-  NeedleFlow f = makeNeedleFlow(sc);
+  eval::NeedleFlow f = eval::makeNeedleFlow(sc);
   const Image residual = subtractAffine(f.flow, probeMotion());
   Image garbage = residual;
   LabelMask valid(128, 96, 1);

@@ -9,9 +9,9 @@
 #include <cstdio>
 
 #include "cpu/cpu_backend.hpp"
+#include "strand/eval/flow_eval_synthetic.hpp"
 #include "strand/optical_flow.hpp"
 #include "strand/pipeline.hpp"
-#include "strand_host/flow_eval_synthetic.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -29,7 +29,7 @@ double meanEndpointDiff(const Image& a, const Image& b) {
 
 struct Case {
   const char* name;
-  host::SyntheticFlowPair pair;
+  eval::SyntheticFlowPair pair;
   FlowParams params;
 };
 
@@ -41,7 +41,7 @@ std::vector<Case> cases() {
     *ox = cx + c * (x - cx) - s * (y - cy) + 1.7;
     *oy = cy + s * (x - cx) + c * (y - cy) - 0.9;
   };
-  out.push_back({"rigid_defaults", host::makeWarpedPair(96, 72, rigid, 21), FlowParams{}});
+  out.push_back({"rigid_defaults", eval::makeWarpedPair(96, 72, rigid, 21), FlowParams{}});
   // An object over a static background, mirrored borders, other iteration
   // counts and pyramid factor.
   FlowParams mirror;
@@ -52,13 +52,13 @@ std::vector<Case> cases() {
   mirror.sorIterations = 8;
   mirror.omega = 1.6f;
   mirror.presmooth = 0.0f;
-  out.push_back({"object_mirror", host::makeObjectPair(96, 72, 50, 36, 22, 15, -2.4, 1.3, 22), mirror});
+  out.push_back({"object_mirror", eval::makeObjectPair(96, 72, 50, 36, 22, 15, -2.4, 1.3, 22), mirror});
   // A size that is no multiple of the workgroup (and odd, for red-black).
   const auto shift = [](double x, double y, double* ox, double* oy) {
     *ox = x + 3.3;
     *oy = y + 2.1;
   };
-  out.push_back({"odd_size_translation", host::makeWarpedPair(75, 53, shift, 23), FlowParams{}});
+  out.push_back({"odd_size_translation", eval::makeWarpedPair(75, 53, shift, 23), FlowParams{}});
   return out;
 }
 
@@ -71,7 +71,7 @@ TEST(OpticalFlowBackends, GpuBackendsMatchCpu) {
   for (const auto& c : all) {
     ref.push_back(estimateFlow(*cpuBe, c.pair.frame1, c.pair.frame2, c.params));
     // The cases themselves must be solved, or agreement means little.
-    EXPECT_LT(host::meanEndpointError(ref.back(), c.pair), 0.1) << c.name;
+    EXPECT_LT(eval::meanEndpointError(ref.back(), c.pair), 0.1) << c.name;
   }
   int compared = 0;
   for (BackendKind kind : availableBackends()) {
@@ -101,7 +101,7 @@ TEST(OpticalFlowBackends, VideoPipelineMatchesEstimateFlow) {
       *ox = x + 1.5 * t;
       *oy = y - 0.5 * t;
     };
-    video.push_back(host::makeWarpedPair(w, h, motion, 31).frame2);
+    video.push_back(eval::makeWarpedPair(w, h, motion, 31).frame2);
   }
   FlowParams params;
   params.outerIterations = 3;

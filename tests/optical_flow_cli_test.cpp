@@ -15,10 +15,10 @@
 #include <sstream>
 
 #include "cpu/cpu_backend.hpp"
-#include "strand/convert.hpp"
+#include "strand/eval/flow_eval_synthetic.hpp"
+#include "strand/io/convert.hpp"
+#include "strand/io/flo_io.hpp"
 #include "strand/optical_flow.hpp"
-#include "strand_host/flo_io.hpp"
-#include "strand_host/flow_eval_synthetic.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -50,7 +50,7 @@ class FlowCli : public ::testing::Test {
       *ox = x + 1.6;
       *oy = y - 0.8;
     };
-    pair_ = host::makeWarpedPair(80, 60, shift, 5);
+    pair_ = eval::makeWarpedPair(80, 60, shift, 5);
     cv::imwrite(path("a.png"), to8u(pair_.frame1));
     cv::imwrite(path("b.png"), to8u(pair_.frame2));
   }
@@ -67,7 +67,7 @@ class FlowCli : public ::testing::Test {
   }
   std::string binary_;
   fs::path dir_;
-  host::SyntheticFlowPair pair_;
+  eval::SyntheticFlowPair pair_;
 };
 
 }  // namespace
@@ -77,7 +77,7 @@ TEST_F(FlowCli, FlowFileAndPictureReadBack) {
       run("flow " + path("a.png") + " " + path("b.png") + " " + path("w.flo") +
           " --backend cpu --visualize " + path("w.png") + " --outer 4 --alpha 0.1 --border mirror");
   ASSERT_EQ(r.code, 0) << r.err;
-  const Image flow = host::readFlo(path("w.flo"));
+  const Image flow = io::readFlo(path("w.flo"));
   ASSERT_EQ(flow.width(), 80);
   ASSERT_EQ(flow.height(), 60);
   // The same as the library with the same parameters on the same 8-bit frames.
@@ -86,10 +86,10 @@ TEST_F(FlowCli, FlowFileAndPictureReadBack) {
   p.alpha = 0.1f;
   p.border = FlowBorder::Mirror;
   auto be = cpu::create();
-  const Image a = toGrey(cv::imread(path("a.png"), cv::IMREAD_UNCHANGED));
-  const Image b = toGrey(cv::imread(path("b.png"), cv::IMREAD_UNCHANGED));
+  const Image a = io::toGrey(cv::imread(path("a.png"), cv::IMREAD_UNCHANGED));
+  const Image b = io::toGrey(cv::imread(path("b.png"), cv::IMREAD_UNCHANGED));
   EXPECT_EQ(test::maxAbsDiff(flow, estimateFlow(*be, a, b, p)), 0.0f);
-  EXPECT_LT(host::meanEndpointError(flow, pair_), 0.1);
+  EXPECT_LT(eval::meanEndpointError(flow, pair_), 0.1);
   const cv::Mat pic = cv::imread(path("w.png"), cv::IMREAD_COLOR);
   ASSERT_FALSE(pic.empty());
   EXPECT_EQ(pic.cols, 80);
@@ -112,10 +112,10 @@ TEST_F(FlowCli, SixteenBitAndColourFrames) {
       0);
   ASSERT_EQ(
       run("flow " + path("ac.png") + " " + path("bc.png") + " " + path("c.flo") + " --backend cpu").code, 0);
-  const Image g = host::readFlo(path("g.flo"));
+  const Image g = io::readFlo(path("g.flo"));
   // x 257 / 65535 == / 255, and grey -> BGR -> luma is the identity.
-  EXPECT_LT(test::maxAbsDiff(g, host::readFlo(path("s.flo"))), 1e-4f);
-  EXPECT_LT(test::maxAbsDiff(g, host::readFlo(path("c.flo"))), 1e-4f);
+  EXPECT_LT(test::maxAbsDiff(g, io::readFlo(path("s.flo"))), 1e-4f);
+  EXPECT_LT(test::maxAbsDiff(g, io::readFlo(path("c.flo"))), 1e-4f);
 }
 
 TEST_F(FlowCli, BadInputGivesExitCodeTwoAndOneLine) {
@@ -158,7 +158,7 @@ TEST_F(FlowCli, EvalFlowOnASintelLayoutFolder) {
   fs::create_directories(seq / "gt" / "occlusions");
   fs::copy_file(path("a.png"), seq / "frame_0002.png");
   fs::copy_file(path("b.png"), seq / "frame_0003.png");
-  host::writeFlo((seq / "gt" / "frame_0002.flo").string(), pair_.truth);
+  io::writeFlo((seq / "gt" / "frame_0002.flo").string(), pair_.truth);
   cv::Mat invalid(60, 80, CV_8U), occ(60, 80, CV_8U, cv::Scalar(0));
   for (int y = 0; y < 60; ++y)
     for (int x = 0; x < 80; ++x) invalid.at<std::uint8_t>(y, x) = pair_.valid[y * 80 + x] ? 0 : 255;

@@ -16,7 +16,7 @@ using namespace strand::test;
 namespace {
 
 Image frameAt(int t) {
-  return renderLines(64, 48, {{32.0 + t, 24.0, 0.3 + 0.2 * t, 1.5, 0.4}}, 0.3);
+  return eval::renderLines(64, 48, {{32.0 + t, 24.0, 0.3 + 0.2 * t, 1.5, 0.4}}, 0.3);
 }
 
 }  // namespace

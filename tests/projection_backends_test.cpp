@@ -1,5 +1,5 @@
 // The project and deproject device stages on every backend, against the
-// double-precision host reference (strand_host/geometry/projection.hpp) and
+// double-precision host reference (strand/geometry/projection.hpp) and
 // each other; validity flags for points behind a camera and rank-deficient
 // systems; bad input.
 #include <gtest/gtest.h>

@@ -6,8 +6,8 @@
 #include <random>
 
 #include "stereo_device_fixtures.hpp"
+#include "strand/geometry/rectify_maps.hpp"
 #include "strand/image.hpp"
-#include "strand_host/geometry/rectify_maps.hpp"
 
 namespace strand::test {
 

@@ -5,8 +5,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "remap_fixtures.hpp"
+#include "strand/geometry/camera_model.hpp"
 #include "strand/remap.hpp"
-#include "strand_host/geometry/camera_model.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;

@@ -18,10 +18,10 @@
 #include <tuple>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/camera_model.hpp"
-#include "strand_host/geometry/rig_io.hpp"
-#include "strand_host/geometry/stereo_calibration.hpp"
-#include "strand_host/geometry/synthetic_target.hpp"
+#include "strand/eval/synthetic_target.hpp"
+#include "strand/geometry/camera_model.hpp"
+#include "strand/geometry/rig_io.hpp"
+#include "strand/geometry/stereo_calibration.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -42,8 +42,8 @@ StereoRig truthRig() {
   rig.left.height = rig.right.height = 480;
   // Right camera 100 mm to the right, turned 4 degrees inwards.
   rig.rightFromLeft =
-      lookAt(Eigen::Vector3d(100, 2, -3), Eigen::Vector3d(100 - 700 * std::tan(4 * kDeg), 2, 700),
-             Eigen::Vector3d(0.01, 1, 0));
+      eval::lookAt(Eigen::Vector3d(100, 2, -3), Eigen::Vector3d(100 - 700 * std::tan(4 * kDeg), 2, 700),
+                   Eigen::Vector3d(0.01, 1, 0));
   updateEpipolar(rig);
   return rig;
 }
@@ -101,9 +101,9 @@ const Images& images() {
     const auto poses = boardPoses();
     for (std::size_t i = 0; i < poses.size(); ++i) {
       im.left.push_back(
-          noisy(renderTarget({640, 480}, leftView(rig), board(), poses[i], 2), 10 + unsigned(i)));
+          noisy(eval::renderTarget({640, 480}, leftView(rig), board(), poses[i], 2), 10 + unsigned(i)));
       im.right.push_back(
-          noisy(renderTarget({640, 480}, rightView(rig), board(), poses[i], 2), 50 + unsigned(i)));
+          noisy(eval::renderTarget({640, 480}, rightView(rig), board(), poses[i], 2), 50 + unsigned(i)));
       im.names.push_back("view" + std::to_string(i));
     }
     return im;

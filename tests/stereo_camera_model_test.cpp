@@ -8,9 +8,9 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/camera_model.hpp"
-#include "strand_host/geometry/synthetic_target.hpp"
-#include "strand_host/geometry/triangulation.hpp"
+#include "strand/eval/synthetic_target.hpp"
+#include "strand/geometry/camera_model.hpp"
+#include "strand/geometry/triangulation.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -36,8 +36,8 @@ StereoRig randomRig(std::mt19937& rng, bool distorted) {
   rig.left = randomCamera(rng, distorted);
   rig.right = randomCamera(rng, distorted);
   const Eigen::Vector3d centre(b(rng), 10 * u(rng), 10 * u(rng));
-  const Pose p =
-      lookAt(centre, Eigen::Vector3d(20 * u(rng), 20 * u(rng), 800), Eigen::Vector3d(0.05 * u(rng), 1, 0));
+  const Pose p = eval::lookAt(centre, Eigen::Vector3d(20 * u(rng), 20 * u(rng), 800),
+                              Eigen::Vector3d(0.05 * u(rng), 1, 0));
   rig.rightFromLeft = p;
   updateEpipolar(rig);
   return rig;

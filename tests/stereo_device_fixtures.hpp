@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "strand/geometry/camera.hpp"
+#include "strand/geometry/projection.hpp"
 #include "strand/pipeline.hpp"
-#include "strand_host/geometry/camera.hpp"
-#include "strand_host/geometry/projection.hpp"
 
 namespace strand::test {
 

@@ -10,9 +10,9 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/camera_model.hpp"
-#include "strand_host/geometry/epipolar.hpp"
-#include "strand_host/geometry/synthetic_target.hpp"
+#include "strand/eval/synthetic_target.hpp"
+#include "strand/geometry/camera_model.hpp"
+#include "strand/geometry/epipolar.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -31,7 +31,8 @@ StereoRig randomRig(std::mt19937& rng, double verge) {
   }
   const Eigen::Vector3d centre(100 + 50 * u(rng), 20 * u(rng), 20 * u(rng));
   const Eigen::Vector3d target(verge * centre.x(), 30 * u(rng), 800);
-  rig.rightFromLeft = lookAt(centre, target + Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05 * u(rng), 1, 0));
+  rig.rightFromLeft =
+      eval::lookAt(centre, target + Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05 * u(rng), 1, 0));
   updateEpipolar(rig);
   return rig;
 }

@@ -10,9 +10,9 @@
 #include <sstream>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/camera_model.hpp"
-#include "strand_host/geometry/rig_io.hpp"
-#include "strand_host/geometry/synthetic_target.hpp"
+#include "strand/eval/synthetic_target.hpp"
+#include "strand/geometry/camera_model.hpp"
+#include "strand/geometry/rig_io.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -32,7 +32,7 @@ class StereoRigIo : public ::testing::Test {
     rig_.right.distortion = {-0.11, 0.04, 0.0, 0.0, 0.0};
     rig_.left.width = rig_.right.width = 640;
     rig_.left.height = rig_.right.height = 480;
-    rig_.rightFromLeft = lookAt(Eigen::Vector3d(120.123456789, 1.5, -2.25), Eigen::Vector3d(0, 0, 900));
+    rig_.rightFromLeft = eval::lookAt(Eigen::Vector3d(120.123456789, 1.5, -2.25), Eigen::Vector3d(0, 0, 900));
     updateEpipolar(rig_);
     rig_.R1 = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY()).toRotationMatrix();
     rig_.R2 = Eigen::AngleAxisd(-0.02, Eigen::Vector3d::UnitY()).toRotationMatrix();

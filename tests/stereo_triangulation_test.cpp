@@ -9,10 +9,10 @@
 #include <random>
 
 #include "strand/error.hpp"
-#include "strand_host/geometry/camera_model.hpp"
-#include "strand_host/geometry/epipolar.hpp"
-#include "strand_host/geometry/synthetic_target.hpp"
-#include "strand_host/geometry/triangulation.hpp"
+#include "strand/eval/synthetic_target.hpp"
+#include "strand/geometry/camera_model.hpp"
+#include "strand/geometry/epipolar.hpp"
+#include "strand/geometry/triangulation.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -29,8 +29,8 @@ StereoRig randomRig(std::mt19937& rng) {
     c->height = 480;
   }
   const Eigen::Vector3d centre(150 + 50 * u(rng), 20 * u(rng), 20 * u(rng));
-  rig.rightFromLeft = lookAt(centre, Eigen::Vector3d(centre.x() * 0.5, 20 * u(rng), 800),
-                             Eigen::Vector3d(0.03 * u(rng), 1, 0));
+  rig.rightFromLeft = eval::lookAt(centre, Eigen::Vector3d(centre.x() * 0.5, 20 * u(rng), 800),
+                                   Eigen::Vector3d(0.03 * u(rng), 1, 0));
   updateEpipolar(rig);
   return rig;
 }
@@ -112,7 +112,7 @@ TEST(StereoTriangulation, ErrorMatchesFirstOrderCovariance) {
   std::mt19937 rng(23);
   const StereoRig rig = randomRig(rng);
   View third = rightView(rig);
-  third.pose = lookAt(Eigen::Vector3d(60, -150, 50), Eigen::Vector3d(0, 0, 800));
+  third.pose = eval::lookAt(Eigen::Vector3d(60, -150, 50), Eigen::Vector3d(0, 0, 800));
   const std::vector<std::vector<View>> setups{{leftView(rig), rightView(rig)},
                                               {leftView(rig), rightView(rig), third}};
   const Eigen::Vector3d X(30, -40, 800);

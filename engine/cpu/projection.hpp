@@ -1,6 +1,6 @@
 // cpu implementation of the project and deproject stages, in float like the
 // GPU kernels (same formulas and order as shaders/projection.comp). The
-// double-precision reference is strand_host/geometry/projection.hpp.
+// double-precision reference is strand/geometry/projection.hpp.
 #pragma once
 
 #include "strand/projection.hpp"

@@ -1,7 +1,7 @@
-// strand: the command-line front end. All logic lives in strand_host so the
+// strand: the command-line front end. All logic lives in strand_cli so the
 // tests drive the same code.
-#include "strand_host/cli.hpp"
+#include "strand/cli/cli.hpp"
 
 int main(int argc, char** argv) {
-  return strand::host::runCli(argc, argv);
+  return strand::cli::runCli(argc, argv);
 }

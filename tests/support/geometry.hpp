@@ -1,11 +1,11 @@
 // Orientation helpers for direction tests.
 #pragma once
 
-#include "strand_host/orientation.hpp"
+#include "strand/eval/orientation.hpp"
 
 namespace strand::test {
 
 constexpr double kPi = 3.14159265358979323846;
-using host::orientationErrorDeg;
+using eval::orientationErrorDeg;
 
 }  // namespace strand::test

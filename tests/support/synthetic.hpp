@@ -1,13 +1,13 @@
 // The tests use the host library's synthetic line renderer.
 #pragma once
 
-#include "strand_host/synthetic_lines.hpp"
+#include "strand/eval/synthetic_lines.hpp"
 
 namespace strand::test {
 
-using host::addNoise;
-using host::LineSpec;
-using host::renderCircle;
-using host::renderLines;
+using eval::addNoise;
+using eval::LineSpec;
+using eval::renderCircle;
+using eval::renderLines;
 
 }  // namespace strand::test

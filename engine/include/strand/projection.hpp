@@ -6,7 +6,7 @@
 // engine/gpu/projection.cpp, shaders/projection.comp, kernels/projection.cl,
 // engine/stages/projection_stage.cpp; program "projection", entries
 // "project" and "deproject"). The double-precision reference and the API the
-// tracker uses live in strand_host/geometry/projection.hpp.
+// tracker uses live in strand/geometry/projection.hpp.
 //
 // Point batches are float images: N samples are an N x 1 (or any W x H with
 // W H = N) frame, one sample per pixel, each quantity a port of at most four
@@ -40,7 +40,7 @@ struct ProjectionParams {
   ProjectionCamera left, right;
   // Samples with camera depth Zc <= minDepth (world units) are invalid in
   // that view: behind the camera or on its focal plane. 0 matches the host
-  // model (strand_host/geometry/camera_model.hpp: depth must be > 0).
+  // model (strand/geometry/camera_model.hpp: depth must be > 0).
   double minDepth = 0.0;
   // Deprojection: the 4x3 system is rejected (valid 0) when a diagonal entry
   // of its QR factor falls below rcond times the largest column norm.

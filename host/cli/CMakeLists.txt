@@ -1,0 +1,14 @@
+# The `strand` command line: one file per command under commands/. A library
+# so that the tests drive the same code as the command line.
+file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+add_library(strand_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/args.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli.cpp
+                              ${CMAKE_CURRENT_SOURCE_DIR}/options.cpp ${command_sources})
+target_include_directories(strand_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(strand_cli
+  PUBLIC strand_engine
+  PRIVATE strand_warnings strand_io strand_geometry strand_motion strand_tracking strand_eval
+          opencv_imgcodecs opencv_imgproc)
+
+add_executable(strand ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+target_link_libraries(strand PRIVATE strand_cli strand_warnings)
+set_target_properties(strand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

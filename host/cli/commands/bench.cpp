@@ -1,0 +1,36 @@
+// strand bench STAGE --backend B --size WxH [--sigmas ...] [--frames N] [--wall] --json
+#include <cstdio>
+
+#include "strand/cli/commands.hpp"
+#include "strand/error.hpp"
+#include "strand/eval/stage_bench.hpp"
+
+namespace strand::cli {
+
+int cmdBench(int argc, char** argv) {
+  Args args(argc, argv, 2, merge({kBackendOptions, kFrangiOptions, {"size", "frames", "warmup"}}),
+            merge({kFrangiFlags, {"json", "wall"}}));
+  require(args.positional().size() == 1, ErrorCode::InvalidArgument, "bench",
+          "expected one STAGE (frangi, blur, segment, flow, remap, project, deproject or reproject)");
+  eval::StageBenchConfig cfg;
+  cfg.stage = args.positional()[0];
+  std::tie(cfg.width, cfg.height) = parseSize(args.value("size", "640x480"));
+  cfg.frames = args.integer("frames", 30);
+  cfg.warmup = args.integer("warmup", 3);
+  require(cfg.warmup >= 0, ErrorCode::InvalidArgument, "--warmup", "must be >= 0");
+  cfg.wall = args.flag("wall");
+  cfg.frangi = frangiFromArgs(args);
+  if (auto b = blurFromArgs(args)) cfg.blur = *b;
+  auto backend = backendFromArgs(args);
+  const eval::StageBenchResult r = eval::benchStage(*backend, cfg);
+  if (args.flag("json")) {
+    std::printf("%s\n", r.toJson().dump().c_str());
+  } else {
+    std::printf("%s on %s (%s), %dx%d: median %.3f ms, p90 %.3f ms, %.1f Mpix/s (%s time, %d frames)\n",
+                r.stage.c_str(), r.backend.c_str(), r.device.c_str(), r.width, r.height, r.medianMs, r.p90Ms,
+                r.mpixPerS, r.timing.c_str(), r.frames);
+  }
+  return 0;
+}
+
+}  // namespace strand::cli

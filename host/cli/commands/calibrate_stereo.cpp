@@ -1,0 +1,93 @@
+// strand calibrate-stereo: a two-camera rig from image pairs of a pattern,
+// written as OpenCV FileStorage YAML (geometry/rig_io.hpp).
+#include <algorithm>
+#include <cstdio>
+#include <opencv2/core.hpp>
+#include <tuple>
+
+#include "strand/cli/commands.hpp"
+#include "strand/error.hpp"
+#include "strand/geometry/rig_io.hpp"
+#include "strand/geometry/stereo_calibration.hpp"
+
+namespace strand::cli {
+namespace {
+
+std::vector<std::string> expand(const std::string& pattern, const std::string& option) {
+  std::vector<cv::String> found;
+  try {
+    cv::glob(pattern, found, false);
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::InvalidArgument, option, "no files match '" + pattern + "' (" + e.err + ")");
+  }
+  require(!found.empty(), ErrorCode::InvalidArgument, option, "no files match '" + pattern + "'");
+  std::vector<std::string> out(found.begin(), found.end());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string required(const Args& args, const std::string& name) {
+  auto v = args.value(name);
+  require(v.has_value(), ErrorCode::InvalidArgument, "--" + name, "option is required");
+  return *v;
+}
+
+}  // namespace
+
+int cmdCalibrateStereo(int argc, char** argv) {
+  Args args(argc, argv, 2,
+            {"left", "right", "board", "square", "pattern", "out", "min-views", "max-view-error", "alpha"},
+            {});
+  require(args.positional().empty(), ErrorCode::InvalidArgument, "calibrate-stereo",
+          "unexpected argument '" + (args.positional().empty() ? std::string() : args.positional()[0]) + "'");
+  geometry::PatternSpec pattern;
+  pattern.kind = geometry::parsePatternKind(args.value("pattern", "chessboard"));
+  pattern.grid = geometry::parseGrid(required(args, "board"), "--board");
+  pattern.spacing = parseFloat(required(args, "square"), "--square");
+  require(pattern.spacing > 0, ErrorCode::InvalidArgument, "--square", "must be > 0");
+  geometry::validatePattern(pattern);
+  const std::string out = required(args, "out");
+  geometry::StereoCalibrationOptions options;
+  options.minViews = args.integer("min-views", options.minViews);
+  options.maxViewError = args.number("max-view-error", 0.0f);
+  options.rectifyAlpha = args.number("alpha", 0.0f);
+  require(options.rectifyAlpha >= -1 && options.rectifyAlpha <= 1, ErrorCode::InvalidArgument, "--alpha",
+          "must be in [0, 1] (or -1 for OpenCV's default scaling)");
+  const auto left = expand(required(args, "left"), "--left");
+  const auto right = expand(required(args, "right"), "--right");
+  require(left.size() == right.size(), ErrorCode::InvalidArgument, "calibrate-stereo",
+          "--left matches " + std::to_string(left.size()) + " files but --right matches " +
+              std::to_string(right.size()) + "; pairs are matched in sorted order");
+
+  const auto res = geometry::calibrateStereoFiles(left, right, pattern, options);
+  std::printf("calibrate-stereo: %zu image pairs, %d used, %zu rejected (%s %dx%d, %g mm)\n", left.size(),
+              res.usedViews, left.size() - static_cast<std::size_t>(res.usedViews),
+              geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, pattern.spacing);
+  for (const auto& v : res.views) {
+    if (!v.used) std::printf("  rejected: %s + %s: %s\n", v.left.c_str(), v.right.c_str(), v.reason.c_str());
+  }
+  std::printf("  %-5s %9s %9s  images\n", "view", "left px", "right px");
+  int k = 0;
+  for (const auto& v : res.views) {
+    if (v.used)
+      std::printf("  %-5d %9.4f %9.4f  %s + %s\n", k++, v.rmsLeft, v.rmsRight, v.left.c_str(),
+                  v.right.c_str());
+  }
+  const auto& rig = res.rig;
+  std::printf("overall RMS reprojection error: %.4f px\n", res.rms);
+  for (const auto& [name, c, sd] :
+       {std::tuple{"left: ", &rig.left, &res.stdLeft}, std::tuple{"right:", &rig.right, &res.stdRight}}) {
+    std::printf(
+        "%s fx %.3f (+- %.3f) fy %.3f (+- %.3f) cx %.3f (+- %.3f) cy %.3f (+- %.3f); k1 %.5f k2 %.5f p1 %.6f "
+        "p2 %.6f k3 %.5f\n",
+        name, c->K(0, 0), (*sd)[0], c->K(1, 1), (*sd)[1], c->K(0, 2), (*sd)[2], c->K(1, 2), (*sd)[3],
+        c->distortion[0], c->distortion[1], c->distortion[2], c->distortion[3], c->distortion[4]);
+  }
+  std::printf("baseline T = (%.4f, %.4f, %.4f) mm, |T| = %.4f mm\n", rig.rightFromLeft.t.x(),
+              rig.rightFromLeft.t.y(), rig.rightFromLeft.t.z(), rig.rightFromLeft.t.norm());
+  geometry::writeRig(out, rig);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace strand::cli

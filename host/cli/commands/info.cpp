@@ -1,0 +1,62 @@
+// strand info: what this machine offers, per backend.
+#include <cstdio>
+
+#include "strand/cli/commands.hpp"
+#include "strand/device.hpp"
+#include "strand/io/json.hpp"
+
+namespace strand::cli {
+
+int cmdInfo(int argc, char** argv) {
+  Args args(argc, argv, 2, {}, {"json"});
+  io::Json backends = io::Json::array();
+  std::string text;
+  for (BackendKind k : {BackendKind::Cpu, BackendKind::Vulkan, BackendKind::OpenCL}) {
+    std::string why;
+    const auto devs = enumerateDevices(k, &why);
+    io::Json b = io::Json::object();
+    b.set("backend", toString(k)).set("available", !devs.empty());
+    if (devs.empty()) b.set("reason", why);
+    text += std::string(toString(k)) + ": " + (devs.empty() ? "unavailable (" + why + ")" : "") + "\n";
+    io::Json list = io::Json::array();
+    for (const auto& d : devs) {
+      io::Json j = io::Json::object();
+      j.set("index", d.index)
+          .set("name", d.name)
+          .set("type", toString(d.type))
+          .set("driver", d.driver)
+          .set("api", d.api)
+          .set("subgroup_size", static_cast<double>(d.subgroupSize))
+          .set("fp16", d.fp16)
+          .set("fp64", d.fp64)
+          .set("float_atomics", d.floatAtomics)
+          .set("global_memory_mib", static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0))
+          .set("max_workgroup_invocations", static_cast<double>(d.maxWorkgroupInvocations))
+          .set("shared_memory_bytes", static_cast<double>(d.sharedMemoryBytes))
+          .set("compute_units", static_cast<double>(d.computeUnits));
+      list.push(std::move(j));
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "  #%d %s [%s]\n     driver: %s | api: %s\n     subgroup %u, fp16 %s, fp64 %s, "
+                    "float atomics %s, %u CUs, %.0f MiB, shared %u B, max group %u\n",
+                    d.index, d.name.c_str(), toString(d.type), d.driver.c_str(), d.api.c_str(),
+                    d.subgroupSize, d.fp16 ? "yes" : "no", d.fp64 ? "yes" : "no",
+                    d.floatAtomics ? "yes" : "no", d.computeUnits,
+                    static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0), d.sharedMemoryBytes,
+                    d.maxWorkgroupInvocations);
+      text += line;
+    }
+    b.set("devices", std::move(list));
+    backends.push(std::move(b));
+  }
+  if (args.flag("json")) {
+    io::Json root = io::Json::object();
+    root.set("backends", std::move(backends));
+    std::printf("%s\n", root.dump(2).c_str());
+  } else {
+    std::fputs(text.c_str(), stdout);
+  }
+  return 0;
+}
+
+}  // namespace strand::cli

@@ -1,0 +1,180 @@
+// strand motion-segment FRAME1 FRAME2 OUT_MASK.png [options]
+// Chen's tissue-motion needle localisation (thesis section 4.1.3): Brox flow
+// -> robust global affine motion removed -> min-cut moving/static mask ->
+// principal axis and tip.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "strand/cli/commands.hpp"
+#include "strand/error.hpp"
+#include "strand/io/image_io.hpp"
+#include "strand/io/json.hpp"
+#include "strand/motion/affine_motion.hpp"
+#include "strand/motion/motion_segmentation.hpp"
+#include "strand/motion/region_axis.hpp"
+#include "strand/optical_flow.hpp"
+
+namespace strand::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+io::Json vec(const Eigen::Vector2d& v) {
+  io::Json a = io::Json::array();
+  a.push(io::Json::number(v.x()));
+  a.push(io::Json::number(v.y()));
+  return a;
+}
+
+}  // namespace
+
+int cmdMotionSegment(int argc, char** argv) {
+  Args args(argc, argv, 2,
+            merge({kBackendOptions,
+                   kFlowOptions,
+                   {"direction", "lambda", "k", "temporal-alpha", "previous", "channel", "flow-out",
+                    "residual-out"}}),
+            {"json", "fallback"});
+  require(args.positional().size() == 3, ErrorCode::InvalidArgument, "motion-segment",
+          "expected FRAME1 FRAME2 OUT_MASK.png (strand motion-segment FRAME1 FRAME2 OUT_MASK.png [options])");
+  const std::string frame1Path = args.positional()[0], frame2Path = args.positional()[1],
+                    maskPath = args.positional()[2];
+  // Check everything cheap before the flow, so a typo costs nothing.
+  require(std::filesystem::path(maskPath).extension() == ".png", ErrorCode::InvalidArgument, maskPath,
+          "the mask output must be a .png file");
+  for (const char* name : {"flow-out", "residual-out"}) {
+    if (auto p = args.value(name)) {
+      const auto ext = std::filesystem::path(*p).extension();
+      require(ext == ".tif" || ext == ".tiff", ErrorCode::InvalidArgument, "--" + std::string(name),
+              "must be a .tif or .tiff file");
+    }
+  }
+  motion::MotionSegmentationParams seg;
+  seg.lambda = args.number("lambda", static_cast<float>(seg.lambda));
+  seg.k = args.number("k", static_cast<float>(seg.k));
+  seg.alpha = args.number("temporal-alpha", static_cast<float>(seg.alpha));
+  if (auto d = args.value("direction")) {
+    const std::vector<float> xy = parseFloatList(*d, "--direction");
+    require(xy.size() == 2, ErrorCode::InvalidArgument, "--direction", "expected dx,dy (two numbers)");
+    require(std::hypot(xy[0], xy[1]) > 0, ErrorCode::InvalidArgument, "--direction", "must not be zero");
+    seg.direction = Eigen::Vector2d(xy[0], xy[1]).normalized();
+  }
+  require(!args.value("temporal-alpha") || args.value("previous"), ErrorCode::InvalidArgument,
+          "--temporal-alpha", "needs --previous MASK (the previous frame's moving-pixel mask)");
+  seg.validate();
+  io::GreyOptions grey;
+  grey.channel = args.integer("channel", -1);
+
+  const Image frame1 = io::readGrey(frame1Path, grey), frame2 = io::readGrey(frame2Path, grey);
+  require(frame1.width() == frame2.width() && frame1.height() == frame2.height(), ErrorCode::InvalidImage,
+          "motion-segment",
+          "frames differ in size: " + std::to_string(frame1.width()) + "x" + std::to_string(frame1.height()) +
+              " vs " + std::to_string(frame2.width()) + "x" + std::to_string(frame2.height()));
+  motion::LabelMask previous;
+  if (auto p = args.value("previous")) {
+    previous = motion::readMaskPicture(*p);
+    require(previous.width() == frame1.width() && previous.height() == frame1.height(),
+            ErrorCode::InvalidImage, *p, "previous mask must have the frames' size");
+  }
+  const FlowParams flowParams = flowFromArgs(args);
+  flowParams.validate(frame1.width(), frame1.height());
+  auto backend = backendFromArgs(args);
+
+  const auto t0 = Clock::now();
+  const Image flow = estimateFlow(*backend, frame1, frame2, flowParams);
+  const double flowMs = msSince(t0);
+
+  // A pixel whose flow leaves the frame has no match in frame 2; its flow
+  // is the method's extrapolation (often large at the borders), so it takes
+  // part in neither the affine fit nor the segmentation.
+  const auto t1 = Clock::now();
+  const motion::LabelMask valid = motion::flowTargetsInFrame(flow);
+  const motion::AffineFitResult affine = motion::fitAffineMotion(flow, {}, valid);
+  const Image residual = motion::subtractAffine(flow, affine.motion);
+  const double affineMs = msSince(t1);
+
+  const auto t2 = Clock::now();
+  const motion::MotionSegmentation s = motion::segmentMotion(residual, seg, {previous, valid});
+  const double segMs = msSince(t2);
+
+  // The axis is oriented towards the insertion direction when given, else
+  // towards the mean residual flow of the region (the tissue is dragged
+  // along the insertion).
+  const auto t3 = Clock::now();
+  Eigen::Vector2d reference = Eigen::Vector2d::Zero();
+  if (seg.direction) {
+    reference = *seg.direction;
+  } else {
+    for (int y = 0; y < residual.height(); ++y)
+      for (int x = 0; x < residual.width(); ++x)
+        if (s.mask.at(x, y)) reference += Eigen::Vector2d(residual.at(x, y, 0), residual.at(x, y, 1));
+  }
+  const motion::RegionAxis axis = motion::regionAxis(s.mask, reference);
+  const double axisMs = msSince(t3);
+
+  motion::writeMaskPicture(maskPath, s.mask);
+  if (auto p = args.value("flow-out")) io::writeFloatTiff(*p, flow);
+  if (auto p = args.value("residual-out")) io::writeFloatTiff(*p, residual);
+
+  const auto& a = affine.motion.a;
+  if (args.flag("json")) {
+    io::Json j = io::Json::object();
+    j.set("frame1", frame1Path).set("frame2", frame2Path).set("mask", maskPath);
+    j.set("width", frame1.width()).set("height", frame1.height());
+    j.set("backend", toString(backend->kind())).set("device", backend->info().name);
+    io::Json aj = io::Json::object();
+    io::Json params = io::Json::array();
+    for (double v : a) params.push(io::Json::number(v));
+    aj.set("a", std::move(params));
+    aj.set("valid_pixels", static_cast<double>(affine.validPixels));
+    aj.set("inlier_fraction", affine.inlierFraction).set("scale_px", affine.scale);
+    aj.set("iterations", affine.iterations()).set("huber_iterations", affine.huberIterations);
+    aj.set("tukey_iterations", affine.tukeyIterations).set("converged", affine.converged);
+    j.set("affine", std::move(aj));
+    io::Json sj = io::Json::object();
+    sj.set("mode", seg.direction ? "directed" : "undirected");
+    if (seg.direction) sj.set("direction", vec(*seg.direction));
+    sj.set("lambda", seg.lambda).set("k", seg.k).set("alpha", seg.alpha);
+    sj.set("temporal_prior", !previous.empty());
+    sj.set("area", static_cast<double>(s.movingPixels)).set("energy", s.energy);
+    j.set("segmentation", std::move(sj));
+    io::Json xj = io::Json::object();
+    xj.set("status", motion::toString(axis.status)).set("area", static_cast<double>(axis.area));
+    if (axis.status != motion::AxisStatus::Empty) xj.set("centroid", vec(axis.centroid));
+    if (axis.status == motion::AxisStatus::Ok || axis.status == motion::AxisStatus::NoTip) {
+      xj.set("direction", vec(axis.direction)).set("oriented", axis.oriented);
+      xj.set("major_std_px", axis.majorStd).set("minor_std_px", axis.minorStd);
+    }
+    if (axis.valid()) xj.set("tip", vec(axis.tip));
+    xj.set("reference", seg.direction ? "direction" : "mean residual flow");
+    j.set("axis", std::move(xj));
+    io::Json tj = io::Json::object();
+    tj.set("flow", flowMs).set("affine", affineMs).set("segmentation", segMs).set("axis", axisMs);
+    tj.set("total", flowMs + affineMs + segMs + axisMs);
+    j.set("timings_ms", std::move(tj));
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  }
+  std::printf(
+      "%s -> %s: %dx%d on %s (%s); affine u = %.4g %+.4g x %+.4g y, v = %.4g %+.4g x %+.4g y, "
+      "inliers %.1f%%; moving %zu px",
+      frame1Path.c_str(), frame2Path.c_str(), frame1.width(), frame1.height(), toString(backend->kind()),
+      backend->info().name.c_str(), a[0], a[1], a[2], a[3], a[4], a[5], 100.0 * affine.inlierFraction,
+      s.movingPixels);
+  if (axis.valid()) {
+    std::printf("; axis (%.3f, %.3f) tip (%.1f, %.1f)", axis.direction.x(), axis.direction.y(), axis.tip.x(),
+                axis.tip.y());
+  } else {
+    std::printf("; axis %s", motion::toString(axis.status));
+  }
+  std::printf("; flow %.1f ms, affine %.1f ms, segmentation %.1f ms, axis %.2f ms\n", flowMs, affineMs, segMs,
+              axisMs);
+  return 0;
+}
+
+}  // namespace strand::cli

@@ -1,0 +1,98 @@
+#include "strand/io/flo_io.hpp"
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "strand/error.hpp"
+
+namespace strand::io {
+namespace {
+
+constexpr float kTag = 202021.25f;
+// Sanity bound on each side: a larger header is a corrupt file, not a flow
+// field (it would also overflow the size arithmetic on 32-bit hosts).
+constexpr std::int64_t kMaxSide = 1 << 16;
+
+std::uint32_t le32(const unsigned char* p) {
+  return static_cast<std::uint32_t>(p[0]) | static_cast<std::uint32_t>(p[1]) << 8 |
+         static_cast<std::uint32_t>(p[2]) << 16 | static_cast<std::uint32_t>(p[3]) << 24;
+}
+
+float leFloat(const unsigned char* p) {
+  const std::uint32_t bits = le32(p);
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+void putLe32(std::vector<unsigned char>& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<unsigned char>(v >> (8 * i)));
+}
+
+void putFloat(std::vector<unsigned char>& out, float f) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  putLe32(out, bits);
+}
+
+}  // namespace
+
+bool isKnownFlow(float u, float v) {
+  return std::isfinite(u) && std::isfinite(v) && std::fabs(u) <= 1e9f && std::fabs(v) <= 1e9f;
+}
+
+Image readFlo(const std::string& path) {
+  require(std::filesystem::exists(path), ErrorCode::Io, path, "no such file");
+  require(std::filesystem::is_regular_file(path), ErrorCode::Io, path, "not a regular file");
+  std::ifstream in(path, std::ios::binary);
+  require(static_cast<bool>(in), ErrorCode::Io, path, "cannot open .flo file");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  require(!in.bad(), ErrorCode::Io, path, "read error");
+  require(bytes.size() >= 12, ErrorCode::Io, path,
+          "not a .flo file: " + std::to_string(bytes.size()) + " bytes is shorter than the 12-byte header");
+  require(leFloat(bytes.data()) == kTag, ErrorCode::Io, path,
+          "not a .flo file: the tag is not 202021.25 (corrupt file or another format)");
+  const auto w = static_cast<std::int64_t>(static_cast<std::int32_t>(le32(bytes.data() + 4)));
+  const auto h = static_cast<std::int64_t>(static_cast<std::int32_t>(le32(bytes.data() + 8)));
+  require(w > 0 && h > 0 && w <= kMaxSide && h <= kMaxSide, ErrorCode::Io, path,
+          "corrupt .flo header: size " + std::to_string(w) + "x" + std::to_string(h));
+  const std::int64_t expected = 12 + w * h * 8;
+  const auto have = static_cast<std::int64_t>(bytes.size());
+  require(have >= expected, ErrorCode::Io, path,
+          "truncated .flo file: a " + std::to_string(w) + "x" + std::to_string(h) + " field needs " +
+              std::to_string(expected) + " bytes, the file has " + std::to_string(have));
+  require(have == expected, ErrorCode::Io, path,
+          "corrupt .flo file: " + std::to_string(have - expected) + " bytes after the " + std::to_string(w) +
+              "x" + std::to_string(h) + " field");
+  Image flow(static_cast<int>(w), static_cast<int>(h), 2);
+  const unsigned char* p = bytes.data() + 12;
+  float* dst = flow.data();
+  for (std::int64_t i = 0; i < 2 * w * h; ++i) dst[i] = leFloat(p + 4 * i);
+  return flow;
+}
+
+void writeFlo(const std::string& path, const Image& flow) {
+  require(!flow.empty() && flow.channels() == 2, ErrorCode::InvalidImage, path,
+          "a .flo file holds a 2-channel flow field, got " + std::to_string(flow.channels()) + " channel(s)");
+  std::vector<unsigned char> bytes;
+  bytes.reserve(12 + flow.bytes());
+  putFloat(bytes, kTag);
+  putLe32(bytes, static_cast<std::uint32_t>(flow.width()));
+  putLe32(bytes, static_cast<std::uint32_t>(flow.height()));
+  const float* src = flow.data();
+  for (std::size_t i = 0; i < 2 * flow.pixelCount(); ++i) putFloat(bytes, src[i]);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  require(static_cast<bool>(out), ErrorCode::Io, path,
+          "cannot create .flo file (check the directory exists)");
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  require(static_cast<bool>(out), ErrorCode::Io, path, "write error");
+}
+
+}  // namespace strand::io
