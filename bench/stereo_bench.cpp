@@ -35,11 +35,13 @@
 #include "strand/cli/args.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/bench_inputs.hpp"
 #include "strand/eval/stage_bench.hpp"
-#include "strand/eval/stereo_stage_bench.hpp"
 #include "strand/eval/synthetic_scene.hpp"
+#include "strand/geometry/stereo_rectify.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/json.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace fs = std::filesystem;
 using strand::eval::StageBenchConfig;
@@ -144,17 +146,24 @@ class StereoBench {
 
   int run() {
     openBackends();
+    // The registry's stereo benchmarks: image stages at every --sizes, sample
+    // stages at every --points; each with its OpenCV / host baseline, if any.
+    const auto stages = strand::benchRegistry("stereo");
     for (auto [w, h] : sizes_) {
-      for (auto& b : open_) device(*b, "remap", w, h, "Mpix/s");
-      baselineRemap(w, h);
-      for (auto& b : open_) device(*b, "reproject", w, h, "Mpix/s");
-      baselineReproject(w, h);
+      for (const strand::BenchEntry* s : stages) {
+        if (s->unit != "Mpix/s") continue;
+        for (auto& b : open_) device(*b, s->name, w, h, s->unit);
+        if (s->name == "remap") baselineRemap(w, h);
+        if (s->name == "reproject") baselineReproject(w, h);
+      }
     }
     for (int n : points_) {
-      for (auto& b : open_) device(*b, "project", n, 1, "Mpoints/s");
-      baselineProject(n);
-      for (auto& b : open_) device(*b, "deproject", n, 1, "Mpoints/s");
-      baselineDeproject(n);
+      for (const strand::BenchEntry* s : stages) {
+        if (s->unit == "Mpix/s") continue;
+        for (auto& b : open_) device(*b, s->name, n, 1, s->unit);
+        if (s->name == "project") baselineProject(n);
+        if (s->name == "deproject") baselineDeproject(n);
+      }
     }
     write();
     return failed_ ? 1 : 0;
@@ -194,7 +203,7 @@ class StereoBench {
                   std::to_string(w) + "x" + std::to_string(h) + " --frames " + std::to_string(cfg.frames) +
                   " --json";
     try {
-      row.r = strand::eval::benchStereoStage(backend, cfg);
+      row.r = strand::eval::benchStage(backend, cfg);
     } catch (const std::exception& e) {
       row.error = e.what();
       row.r.stage = stage;
@@ -254,13 +263,10 @@ class StereoBench {
       pts.emplace_back(static_cast<float>(f.point.x()), static_cast<float>(f.point.y()),
                        static_cast<float>(f.point.z()));
     }
-    cv::Mat K1, K2, D1(1, 5, CV_64F), D2(1, 5, CV_64F), R, rvec, tvec;
-    cv::eigen2cv(rig.left.K, K1);
-    cv::eigen2cv(rig.right.K, K2);
-    for (int i = 0; i < 5; ++i) {
-      D1.at<double>(0, i) = rig.left.distortion[i];
-      D2.at<double>(0, i) = rig.right.distortion[i];
-    }
+    const strand::geometry::CvCamera c1 = strand::geometry::toCv(rig.left),
+                                     c2 = strand::geometry::toCv(rig.right);
+    const cv::Mat &K1 = c1.K, &D1 = c1.D, &K2 = c2.K, &D2 = c2.D;
+    cv::Mat R, rvec, tvec;
     cv::eigen2cv(rig.rightFromLeft.R, R);
     cv::Rodrigues(R, rvec);
     cv::eigen2cv(rig.rightFromLeft.t, tvec);

@@ -10,9 +10,11 @@
 //                [--backends cpu,vulkan,opencl] [--no-skimage] [--in-flight 1|2]
 //
 // Stage times are the stage timers of frames run one at a time (--in-flight
-// 1, the default). With two frames in flight (what strand::eval::benchStage and
-// `strand bench` do) the cpu backend runs two frames at once on the same
-// cores, and each frame's timer then also counts the other frame's work.
+// 1, the default, as `strand bench`). With two frames in flight the next
+// frame is recorded while one runs; the cpu backend then runs two frames at
+// once on the same cores, and each frame's timer also counts the other
+// frame's work. The cases are benchmarks of the stage registry
+// (strand/stage_registry.hpp, group "segmentation").
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -36,6 +38,7 @@
 #include "strand/cli/args.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/bench_inputs.hpp"
 #include "strand/eval/stage_bench.hpp"
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/io/convert.hpp"
@@ -56,26 +59,38 @@ using strand::io::Json;
 
 namespace {
 
-constexpr std::uint32_t kSceneSeed = 11;   // the seed strand::eval::benchStage uses
+constexpr std::uint32_t kSceneSeed = strand::eval::kBenchSceneSeed;
 const char* kPython = "/usr/bin/python3";  // Debian's, with python3-skimage
 
 struct Case {
   std::string id;     // frangi-1 | frangi-5 | blur | segment
-  std::string stage;  // strand::eval::benchStage stage
+  std::string stage;  // a benchmark of the stage registry
   std::vector<float> sigmas;
 };
 
 const std::vector<float> kOneScale{2.0f};
 const std::vector<float> kFiveScales{1.0f, 1.5f, 2.0f, 3.0f, 4.0f};
 
-const std::vector<Case> kCases{
-    {"frangi-1", "frangi", kOneScale},
-    {"frangi-5", "frangi", kFiveScales},
-    // Blur alone: the pipeline still runs Frangi (sigma 2) to feed it, but
-    // only the blur stage's timer is counted.
-    {"blur", "blur", kOneScale},
-    {"segment", "segment", kFiveScales},
-};
+// The registry's segmentation benchmarks; frangi runs at one and at five
+// scales, the blur alone after a one-scale Frangi (only the blur's timer
+// counts), segment at five scales. A benchmark registered later runs once at
+// one scale.
+std::vector<Case> segmentationCases() {
+  std::vector<Case> out;
+  for (const strand::BenchEntry* b : strand::benchRegistry("segmentation")) {
+    if (b->name == "frangi") {
+      out.push_back({"frangi-1", "frangi", kOneScale});
+      out.push_back({"frangi-5", "frangi", kFiveScales});
+    } else if (b->name == "segment") {
+      out.push_back({"segment", "segment", kFiveScales});
+    } else {
+      out.push_back({b->name, b->name, kOneScale});
+    }
+  }
+  return out;
+}
+
+const std::vector<Case> kCases = segmentationCases();
 
 struct Row {
   std::string caseId;
@@ -190,45 +205,6 @@ std::string jsonString(const std::string& text, const std::string& key) {
   return text.substr(at + pat.size(), end - at - pat.size());
 }
 
-// strand::eval::benchStage with one frame in flight: each frame is submitted after
-// the previous one finished, so a stage timer measures that stage alone.
-StageBenchResult benchSerial(strand::Backend& backend, const StageBenchConfig& cfg) {
-  const strand::Image frame =
-      strand::io::toGrey(strand::eval::makeSutureScene(cfg.width, cfg.height, kSceneSeed));
-  const bool withBlur = cfg.stage != "frangi";
-  strand::PipelineOptions opt;
-  opt.framesInFlight = 1;
-  opt.warmupFrames = cfg.warmup;
-  opt.readback = {withBlur ? "blurred_direction" : "vesselness"};
-  strand::Pipeline p(backend, cfg.width, cfg.height, opt);
-  p.add(strand::makeFrangiStage(cfg.frangi));
-  if (withBlur) p.add(strand::makeDirectionalBlurStage(cfg.blur));
-  std::vector<double> samples;
-  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) {
-    const strand::FrameResult r = p.wait(p.submit(frame));
-    if (i < cfg.warmup) continue;
-    double ms = 0;
-    for (const auto& t : r.stageTimes) {
-      if (cfg.stage == "segment" || (cfg.stage == "frangi" && t.label == "frangi") ||
-          (cfg.stage == "blur" && t.label == "directional_blur")) {
-        ms += t.ms;
-      }
-    }
-    samples.push_back(ms);
-  }
-  StageBenchResult r;
-  r.stage = cfg.stage;
-  r.backend = strand::toString(backend.kind());
-  r.device = backend.info().name;
-  r.timing = "device";
-  r.width = cfg.width;
-  r.height = cfg.height;
-  r.frames = static_cast<int>(samples.size());
-  std::tie(r.medianMs, r.p90Ms) = strand::eval::medianP90(samples);
-  r.mpixPerS = r.medianMs > 0 ? cfg.width * static_cast<double>(cfg.height) / (r.medianMs * 1000.0) : 0.0;
-  return r;
-}
-
 class Bench {
  public:
   Bench(fs::path out, std::vector<std::pair<int, int>> sizes, int frames, std::vector<std::string> backends,
@@ -331,11 +307,13 @@ void Bench::benchBackend(strand::Backend& backend, int w, int h) {
     cfg.height = h;
     cfg.frames = plan.frames;
     cfg.warmup = plan.warmup;
-    cfg.frangi.sigmas = c.sigmas;
-    cfg.blur.sigma = 1.5f;
-    cfg.blur.mode = strand::BlurMode::Sign;
+    cfg.framesInFlight = inFlight_;
+    strand::FrangiParams frangi;
+    frangi.sigmas = c.sigmas;
+    cfg.params["frangi"] = frangi;
+    cfg.params["directional_blur"] = strand::BlurParams{1.5f, strand::BlurMode::Sign};
     try {
-      row.r = inFlight_ == 1 ? benchSerial(backend, cfg) : strand::eval::benchStage(backend, cfg);
+      row.r = strand::eval::benchStage(backend, cfg);
     } catch (const std::exception& e) {
       row.error = e.what();
       row.r.stage = c.stage;
@@ -648,8 +626,9 @@ int Bench::run() {
                 (static_cast<int>(open_.size() * kCases.size()) + 2 + (skimage_ ? 1 : 0));
   for (const auto& [w, h] : sizes_) {
     for (auto& b : open_) benchBackend(*b, w, h);
-    benchOpenCv(w, h, kCases[0]);
-    benchOpenCv(w, h, kCases[1]);
+    for (const Case& c : kCases) {
+      if (c.stage == "frangi") benchOpenCv(w, h, c);  // the baselines time Frangi alone
+    }
     if (skimage_) benchSkimage(w, h);
   }
   if (!sizes_.empty()) {

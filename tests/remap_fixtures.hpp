@@ -7,6 +7,7 @@
 
 #include "stereo_device_fixtures.hpp"
 #include "strand/geometry/rectify_maps.hpp"
+#include "strand/geometry/stereo_rectify.hpp"
 #include "strand/image.hpp"
 
 namespace strand::test {
@@ -21,22 +22,7 @@ inline geometry::StereoRig smallRectifiedRig() {
     c->width = kRemapW;
     c->height = kRemapH;
   }
-  cv::Mat K1, D1(1, 5, CV_64F), K2, D2(1, 5, CV_64F), R, T, R1, R2, P1, P2, Q;
-  cv::eigen2cv(rig.left.K, K1);
-  cv::eigen2cv(rig.right.K, K2);
-  for (int i = 0; i < 5; ++i) {
-    D1.at<double>(0, i) = rig.left.distortion[i];
-    D2.at<double>(0, i) = rig.right.distortion[i];
-  }
-  cv::eigen2cv(rig.rightFromLeft.R, R);
-  cv::eigen2cv(rig.rightFromLeft.t, T);
-  cv::stereoRectify(K1, D1, K2, D2, cv::Size(kRemapW, kRemapH), R, T, R1, R2, P1, P2, Q,
-                    cv::CALIB_ZERO_DISPARITY, 0);
-  cv::cv2eigen(R1, rig.R1);
-  cv::cv2eigen(R2, rig.R2);
-  cv::cv2eigen(P1, rig.P1);
-  cv::cv2eigen(P2, rig.P2);
-  cv::cv2eigen(Q, rig.Q);
+  geometry::rectifyRig(rig);
   return rig;
 }
 

@@ -1,7 +1,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "gpu/encoders.hpp"
+#include "gpu/directional_blur.hpp"
 
 namespace strand::gpu {
 

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "gpu/encoders.hpp"
+#include "gpu/frangi.hpp"
 
 namespace strand::gpu {
 

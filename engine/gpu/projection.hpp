@@ -2,6 +2,8 @@
 // these sequences). Samples are a width x height frame of DeviceImages.
 #pragma once
 
+#include <string>
+
 #include "strand/backend.hpp"
 #include "strand/projection.hpp"
 #include "strand/stage.hpp"
@@ -20,11 +22,15 @@ struct DeprojectImages {
   DeviceImage displacement, coefficients, residual, valid;
 };
 
-// cameras holds ProjectionParams::packed() (48 floats), already uploaded.
-void encodeProject(CommandList& cmd, const CurveSampleImages& in, const Buffer& cameras, ProjectionView view,
-                   const ProjectionParams& params, const ViewImages& out);
-void encodeDeproject(CommandList& cmd, const CurveSampleImages& in, const DeviceImage& leftDisplacement,
-                     const DeviceImage& rightDisplacement, const Buffer& cameras,
-                     const ProjectionParams& params, const DeprojectImages& out);
+// The ports of the two stages ("left_" / "right_" prefix the view's outputs).
+const char* viewPrefix(ProjectionView view);
+CurveSampleImages curveSampleImages(const StageContext& ctx);
+ViewImages viewImages(const StageContext& ctx, ProjectionView view);
+DeprojectImages deprojectImages(const StageContext& ctx);
+
+// Upload the packed cameras, then one dispatch per view (project) or one
+// dispatch (deproject).
+void encodeProject(StageContext& ctx, const ProjectionParams& params);
+void encodeDeproject(StageContext& ctx, const ProjectionParams& params);
 
 }  // namespace strand::gpu

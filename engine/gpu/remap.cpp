@@ -5,9 +5,12 @@
 
 namespace strand::gpu {
 
-void encodeRemap(CommandList& cmd, const DeviceImage& src, const DeviceImage& mapX, const DeviceImage& mapY,
-                 const DeviceImage& dst, const RemapParams& params) {
+void encodeRemap(StageContext& ctx, const RemapParams& params) {
   const bool interleaved = params.layout == RemapMapLayout::Interleaved;
+  const DeviceImage& src = ctx.input("image");
+  const DeviceImage& mapX = ctx.input(interleaved ? "map" : "map_x");
+  const DeviceImage& mapY = ctx.input(interleaved ? "map" : "map_y");
+  const DeviceImage& dst = ctx.output("remapped");
   const auto u = [](int v) { return static_cast<std::uint32_t>(v); };
   Dispatch d{
       "remap",
@@ -19,8 +22,8 @@ void encodeRemap(CommandList& cmd, const DeviceImage& src, const DeviceImage& ma
        ScalarArg::f32(params.borderValue)},
       {u(dst.width), u(dst.height)},
       {16, 16}};
-  cmd.dispatch(d);
-  cmd.barrier();
+  ctx.commands().dispatch(d);
+  ctx.commands().barrier();
 }
 
 }  // namespace strand::gpu

@@ -6,18 +6,18 @@
 
 namespace strand::gpu {
 
-void encodeReproject(CommandList& cmd, const DeviceImage& disparity, const ReprojectParams& params,
-                     const DeviceImage& xyz, const DeviceImage& valid) {
+void encodeReproject(StageContext& ctx, const ReprojectParams& params) {
+  const DeviceImage& disparity = ctx.input("disparity");
   Dispatch d{"reproject",
              "xyz",
-             {disparity.buffer, xyz.buffer, valid.buffer},
+             {disparity.buffer, ctx.output("xyz").buffer, ctx.output("xyz_valid").buffer},
              {ScalarArg::i32(disparity.width), ScalarArg::i32(disparity.height)},
              {static_cast<std::uint32_t>(disparity.width), static_cast<std::uint32_t>(disparity.height)},
              {16, 16}};
   for (double q : params.q) d.scalars.push_back(ScalarArg::f32(static_cast<float>(q)));
   d.scalars.push_back(ScalarArg::f32(params.minDisparity));
-  cmd.dispatch(d);
-  cmd.barrier();
+  ctx.commands().dispatch(d);
+  ctx.commands().barrier();
 }
 
 }  // namespace strand::gpu

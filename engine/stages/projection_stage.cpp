@@ -1,25 +1,19 @@
-// The project and deproject stages as pipeline operators: validation from
-// ProjectionParams, then the cpu implementation or the shared GPU dispatches.
+// The project and deproject stages as pipeline operators: ProjectionParams,
+// the cpu implementations and the shared GPU dispatches (gpu/projection.cpp).
 #include <vector>
 
 #include "cpu/cpu_backend.hpp"
 #include "cpu/projection.hpp"
 #include "gpu/projection.hpp"
+#include "stages/backend_stage.hpp"
 #include "strand/projection.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand {
 namespace {
 
-const char* prefix(ProjectionView v) {
-  return v == ProjectionView::Left ? "left_" : "right_";
-}
-
 std::vector<PortSpec> sampleInputs() {
   return {{"points", 3}, {"tangents", 3}, {"normals", 3}, {"binormals", 3}};
-}
-
-gpu::CurveSampleImages sampleImages(const StageContext& ctx) {
-  return {ctx.input("points"), ctx.input("tangents"), ctx.input("normals"), ctx.input("binormals")};
 }
 
 cpu::CurveSamples hostSamples(const gpu::CurveSampleImages& s) {
@@ -27,25 +21,14 @@ cpu::CurveSamples hostSamples(const gpu::CurveSampleImages& s) {
           cpu::hostData(s.binormals.buffer), s.points.width * s.points.height};
 }
 
-// The packed cameras, uploaded once per frame (48 floats: too many for the
-// 128 bytes of push constants Vulkan guarantees).
-Buffer uploadCameras(StageContext& ctx, const std::vector<float>& packed) {
-  Buffer b = ctx.scratch("cameras", packed.size() * sizeof(float));
-  ctx.commands().upload(b, packed.data(), packed.size() * sizeof(float));
-  ctx.commands().barrier();
-  return b;
-}
-
-class ProjectStage final : public Stage {
+class ProjectStage final : public BackendStage<ProjectionParams, gpu::encodeProject> {
  public:
-  explicit ProjectStage(ProjectionParams params) : params_(params), packed_(params_.packed()) {
-    params_.validate();
-  }
+  using BackendStage::BackendStage;
   std::string name() const override { return "project"; }
   StageSpec setup() const override {
     StageSpec s{sampleInputs(), {}};
     for (ProjectionView v : {ProjectionView::Left, ProjectionView::Right}) {
-      const std::string p = prefix(v);
+      const std::string p = gpu::viewPrefix(v);
       s.outputs.insert(s.outputs.end(), {{p + "pixel", 2},
                                          {p + "jacobian_u", 3},
                                          {p + "jacobian_v", 3},
@@ -56,25 +39,13 @@ class ProjectStage final : public Stage {
     }
     return s;
   }
-  void validate(int, int) const override { params_.validate(); }
-  void compute(StageContext& ctx) override {
-    const gpu::CurveSampleImages in = sampleImages(ctx);
-    gpu::ViewImages views[2];
-    for (ProjectionView v : {ProjectionView::Left, ProjectionView::Right}) {
-      const std::string p = prefix(v);
-      views[v == ProjectionView::Left ? 0 : 1] = {ctx.output(p + "pixel"),      ctx.output(p + "jacobian_u"),
-                                                  ctx.output(p + "jacobian_v"), ctx.output(p + "tangent"),
-                                                  ctx.output(p + "normal"),     ctx.output(p + "binormal"),
-                                                  ctx.output(p + "valid")};
-    }
-    if (ctx.backend().kind() != BackendKind::Cpu) {
-      const Buffer cams = uploadCameras(ctx, packed_);
-      gpu::encodeProject(ctx.commands(), in, cams, ProjectionView::Left, params_, views[0]);
-      gpu::encodeProject(ctx.commands(), in, cams, ProjectionView::Right, params_, views[1]);
-      ctx.commands().barrier();
-      return;
-    }
-    ctx.commands().hostTask([in, v0 = views[0], v1 = views[1], cams = packed_, p = params_] {
+
+ private:
+  void computeCpu(StageContext& ctx) override {
+    const gpu::CurveSampleImages in = gpu::curveSampleImages(ctx);
+    const gpu::ViewImages v0 = gpu::viewImages(ctx, ProjectionView::Left);
+    const gpu::ViewImages v1 = gpu::viewImages(ctx, ProjectionView::Right);
+    ctx.commands().hostTask([in, v0, v1, cams = params().packed(), p = params()] {
       const cpu::CurveSamples s = hostSamples(in);
       const gpu::ViewImages* vs[2] = {&v0, &v1};
       for (int k = 0; k < 2; ++k) {
@@ -87,17 +58,11 @@ class ProjectStage final : public Stage {
       }
     });
   }
-
- private:
-  ProjectionParams params_;
-  std::vector<float> packed_;
 };
 
-class DeprojectStage final : public Stage {
+class DeprojectStage final : public BackendStage<ProjectionParams, gpu::encodeDeproject> {
  public:
-  explicit DeprojectStage(ProjectionParams params) : params_(params), packed_(params_.packed()) {
-    params_.validate();
-  }
+  using BackendStage::BackendStage;
   std::string name() const override { return "deproject"; }
   StageSpec setup() const override {
     std::vector<PortSpec> in = sampleInputs();
@@ -107,31 +72,29 @@ class DeprojectStage final : public Stage {
         in,
         {{"displacement", 3}, {"coefficients", 3}, {"deprojection_residual", 1}, {"deprojection_valid", 1}}};
   }
-  void validate(int, int) const override { params_.validate(); }
-  void compute(StageContext& ctx) override {
-    const gpu::CurveSampleImages in = sampleImages(ctx);
+
+ private:
+  void computeCpu(StageContext& ctx) override {
+    const gpu::CurveSampleImages in = gpu::curveSampleImages(ctx);
     const DeviceImage& dl = ctx.input("left_displacement");
     const DeviceImage& dr = ctx.input("right_displacement");
-    const gpu::DeprojectImages out{ctx.output("displacement"), ctx.output("coefficients"),
-                                   ctx.output("deprojection_residual"), ctx.output("deprojection_valid")};
-    if (ctx.backend().kind() != BackendKind::Cpu) {
-      const Buffer cams = uploadCameras(ctx, packed_);
-      gpu::encodeDeproject(ctx.commands(), in, dl, dr, cams, params_, out);
-      ctx.commands().barrier();
-      return;
-    }
-    ctx.commands().hostTask([in, dl, dr, out, cams = packed_, p = params_] {
+    const gpu::DeprojectImages out = gpu::deprojectImages(ctx);
+    ctx.commands().hostTask([in, dl, dr, out, cams = params().packed(), p = params()] {
       cpu::deproject(hostSamples(in), cpu::hostData(dl.buffer), cpu::hostData(dr.buffer), cams.data(),
                      static_cast<float>(p.minDepth), static_cast<float>(p.rcond),
                      {cpu::hostData(out.displacement.buffer), cpu::hostData(out.coefficients.buffer),
                       cpu::hostData(out.residual.buffer), cpu::hostData(out.valid.buffer)});
     });
   }
-
- private:
-  ProjectionParams params_;
-  std::vector<float> packed_;
 };
+
+const std::vector<ParamDoc>& projectionParamDocs() {
+  static const std::vector<ParamDoc> docs = {
+      {"left, right", "fx = fy = 1 at the origin", "the two posed pinhole cameras with OpenCV distortion"},
+      {"min-depth", paramText(ProjectionParams{}.minDepth), "samples at camera depth <= this are invalid"},
+      {"rcond", paramText(ProjectionParams{}.rcond), "deprojection: QR diagonal threshold, relative"}};
+  return docs;
+}
 
 }  // namespace
 
@@ -141,6 +104,50 @@ std::unique_ptr<Stage> makeProjectStage(const ProjectionParams& params) {
 
 std::unique_ptr<Stage> makeDeprojectStage(const ProjectionParams& params) {
   return std::make_unique<DeprojectStage>(params);
+}
+
+StageEntry projectStageEntry() {
+  StageEntry e;
+  e.name = "project";
+  e.summary = "3-D curve samples into both views: pixels, Jacobians, projected frames";
+  e.params = projectionParamDocs();
+  e.make = [](const std::any& p) { return makeProjectStage(paramsFromAny<ProjectionParams>(p, "project")); };
+  e.benches.push_back({"project", "stereo", "W x H curve samples in front of the bench rig (Msamples/s)",
+                       [](const BenchRequest& r) {
+                         BenchCase c;
+                         c.inputs = r.inputs->curveSamples(r.width, r.height);
+                         c.stages.push_back(makeProjectStage(
+                             r.paramsFor<ProjectionParams>("project", r.inputs->projection())));
+                         c.timed = {"project"};
+                         c.readback = {"left_pixel"};
+                         return c;
+                       },
+                       "Mpoints/s"});
+  return e;
+}
+
+StageEntry deprojectStageEntry() {
+  StageEntry e;
+  e.name = "deproject";
+  e.summary = "per-view 2-D displacements of curve samples back to one 3-D displacement";
+  e.params = projectionParamDocs();
+  e.make = [](const std::any& p) {
+    return makeDeprojectStage(paramsFromAny<ProjectionParams>(p, "deproject"));
+  };
+  e.benches.push_back({"deproject", "stereo", "W x H curve samples with constant displacements (Msamples/s)",
+                       [](const BenchRequest& r) {
+                         BenchCase c;
+                         c.inputs = r.inputs->curveSamples(r.width, r.height);
+                         c.inputs["left_displacement"] = Image(r.width, r.height, 2, 0.5f);
+                         c.inputs["right_displacement"] = Image(r.width, r.height, 2, -0.25f);
+                         c.stages.push_back(makeDeprojectStage(
+                             r.paramsFor<ProjectionParams>("deproject", r.inputs->projection())));
+                         c.timed = {"deproject"};
+                         c.readback = {"displacement"};
+                         return c;
+                       },
+                       "Mpoints/s"});
+  return e;
 }
 
 }  // namespace strand

@@ -1,41 +1,60 @@
-// The reproject stage as a pipeline operator: validation from
-// ReprojectParams, then the cpu implementation or the shared GPU dispatch.
+// The reproject stage as a pipeline operator: ReprojectParams, the cpu
+// implementation and the shared GPU dispatch (gpu/reproject.cpp).
 #include "cpu/cpu_backend.hpp"
 #include "cpu/reproject.hpp"
 #include "gpu/reproject.hpp"
+#include "stages/backend_stage.hpp"
 #include "strand/reproject.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand {
 namespace {
 
-class ReprojectStage final : public Stage {
+class ReprojectStage final : public BackendStage<ReprojectParams, gpu::encodeReproject> {
  public:
-  explicit ReprojectStage(ReprojectParams params) : params_(params) { params_.validate(); }
+  using BackendStage::BackendStage;
   std::string name() const override { return "reproject"; }
   StageSpec setup() const override { return {{{"disparity", 1}}, {{"xyz", 3}, {"xyz_valid", 1}}}; }
-  void validate(int width, int height) const override { params_.validate(width, height); }
-  void compute(StageContext& ctx) override {
+
+ private:
+  void computeCpu(StageContext& ctx) override {
     const DeviceImage& disp = ctx.input("disparity");
     const DeviceImage& xyz = ctx.output("xyz");
     const DeviceImage& valid = ctx.output("xyz_valid");
-    if (ctx.backend().kind() != BackendKind::Cpu) {
-      gpu::encodeReproject(ctx.commands(), disp, params_, xyz, valid);
-      return;
-    }
-    ctx.commands().hostTask([disp, xyz, valid, p = params_] {
+    ctx.commands().hostTask([disp, xyz, valid, p = params()] {
       cpu::reproject(cpu::hostData(disp.buffer), disp.width, disp.height, p, cpu::hostData(xyz.buffer),
                      cpu::hostData(valid.buffer));
     });
   }
-
- private:
-  ReprojectParams params_;
 };
 
 }  // namespace
 
 std::unique_ptr<Stage> makeReprojectStage(const ReprojectParams& params) {
   return std::make_unique<ReprojectStage>(params);
+}
+
+StageEntry reprojectStageEntry() {
+  StageEntry e;
+  e.name = "reproject";
+  e.summary = "disparity to 3-D points through Q, as cv::reprojectImageTo3D";
+  e.params = {{"q", "required", "the 4x4 matrix Q of cv::stereoRectify, row-major"},
+              {"min-disparity", paramText(ReprojectParams{}.minDisparity),
+               "disparities below this are missing (xyz_valid 0)"}};
+  e.make = [](const std::any& p) {
+    return makeReprojectStage(paramsFromAny<ReprojectParams>(p, "reproject"));
+  };
+  e.benches.push_back(
+      {"reproject", "stereo", "a random disparity map through the bench rig's Q", [](const BenchRequest& r) {
+         BenchCase c;
+         c.inputs = {{"disparity", r.inputs->disparity(r.width, r.height)}};
+         c.stages.push_back(
+             makeReprojectStage(r.paramsFor<ReprojectParams>("reproject", r.inputs->reprojection())));
+         c.timed = {"reproject"};
+         c.readback = {"xyz"};
+         return c;
+       }});
+  return e;
 }
 
 }  // namespace strand

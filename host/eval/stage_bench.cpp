@@ -1,15 +1,11 @@
 #include "strand/eval/stage_bench.hpp"
 
 #include <algorithm>
-#include <chrono>
+#include <deque>
 
 #include "strand/error.hpp"
-#include "strand/eval/flow_eval_bench.hpp"
-#include "strand/eval/stereo_stage_bench.hpp"
-#include "strand/eval/synthetic_scene.hpp"
-#include "strand/io/convert.hpp"
+#include "strand/eval/bench_inputs.hpp"
 #include "strand/pipeline.hpp"
-#include "strand/stages.hpp"
 
 namespace strand::eval {
 
@@ -51,31 +47,39 @@ StageBenchResult summarizeBench(const Backend& backend, const std::string& stage
   return r;
 }
 
-StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
-  if (isStereoBenchStage(cfg.stage))
-    return benchStereoStage(backend, cfg);                       // remap, project, deproject, reproject
-  if (cfg.stage == "flow") return benchFlowStage(backend, cfg);  // Brox optical flow, default FlowParams
-  require(cfg.stage == "frangi" || cfg.stage == "blur" || cfg.stage == "segment", ErrorCode::InvalidArgument,
-          "bench",
-          "unknown stage '" + cfg.stage +
-              "' (expected frangi, blur, segment, flow, remap, project, deproject or reproject)");
+namespace {
+
+void validateConfig(const StageBenchConfig& cfg) {
   require(cfg.frames >= 1, ErrorCode::InvalidArgument, "bench", "--frames must be at least 1");
-  const Image frame = io::toGrey(makeSutureScene(cfg.width, cfg.height, 11));
+  require(cfg.warmup >= 0, ErrorCode::InvalidArgument, "bench", "--warmup must be >= 0");
+  require(cfg.framesInFlight >= 1, ErrorCode::InvalidArgument, "bench",
+          "frames in flight must be at least 1");
+  require(cfg.width > 0 && cfg.height > 0, ErrorCode::InvalidArgument, "bench", "size must be positive");
+}
+
+}  // namespace
+
+StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
+  const BenchEntry& bench = findBench(cfg.stage);
+  validateConfig(cfg);
+  SyntheticBenchInputs inputs;
+  return runBenchCase(backend, bench.build({cfg.width, cfg.height, &cfg.params, &inputs}), cfg);
+}
+
+StageBenchResult runBenchCase(Backend& backend, BenchCase c, const StageBenchConfig& cfg) {
+  validateConfig(cfg);
   PipelineOptions opt;
-  // One frame at a time: with two in flight the cpu backend (and PoCL) run two
-  // frames on the same cores and each frame's timer counts the other's work.
-  opt.framesInFlight = 1;
+  opt.inputs.clear();
+  for (const auto& [name, img] : c.inputs) opt.inputs.push_back({name, img.channels()});
+  opt.framesInFlight = cfg.framesInFlight;
   opt.warmupFrames = cfg.warmup;
-  const bool withBlur = cfg.stage != "frangi";
-  opt.readback = {withBlur ? "blurred_direction" : "vesselness"};
-  if (cfg.wall) opt.readback.push_back("direction");
+  opt.readback = c.readback;
+  if (cfg.wall) opt.readback.insert(opt.readback.end(), c.wallReadback.begin(), c.wallReadback.end());
   Pipeline p(backend, cfg.width, cfg.height, opt);
-  p.add(makeFrangiStage(cfg.frangi));
-  if (withBlur) p.add(makeDirectionalBlurStage(cfg.blur));
+  for (auto& stage : c.stages) p.add(std::move(stage));
 
   std::vector<double> samples;
-  const int total = cfg.warmup + cfg.frames;
-  auto record = [&](const FrameResult& r) {
+  const auto record = [&](const FrameResult& r) {
     if (r.frame < static_cast<std::uint64_t>(cfg.warmup)) return;
     if (cfg.wall) {
       samples.push_back(r.latencyMs);
@@ -83,14 +87,20 @@ StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
     }
     double ms = 0;
     for (const auto& t : r.stageTimes) {
-      if (cfg.stage == "segment" || (cfg.stage == "frangi" && t.label == "frangi") ||
-          (cfg.stage == "blur" && t.label == "directional_blur")) {
-        ms += t.ms;
-      }
+      if (std::find(c.timed.begin(), c.timed.end(), t.label) != c.timed.end()) ms += t.ms;
     }
     samples.push_back(ms);
   };
-  for (int i = 0; i < total; ++i) record(p.wait(p.submit(frame)));
+  // Keep framesInFlight frames submitted: wait for the oldest before the next.
+  std::deque<std::uint64_t> pending;
+  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) {
+    if (static_cast<int>(pending.size()) == cfg.framesInFlight) {
+      record(p.wait(pending.front()));
+      pending.pop_front();
+    }
+    pending.push_back(p.submit(c.inputs));
+  }
+  for (std::uint64_t id : pending) record(p.wait(id));
   return summarizeBench(backend, cfg.stage, cfg.wall, cfg.width, cfg.height, std::move(samples));
 }
 

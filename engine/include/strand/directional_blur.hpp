@@ -3,7 +3,10 @@
 // host-side description for all backends.
 #pragma once
 
+#include <memory>
 #include <vector>
+
+#include "strand/stage.hpp"
 
 namespace strand {
 
@@ -29,5 +32,8 @@ struct BlurParams {
 // The normalised 2-D window G(l, s), (2r+1)^2 floats in raster order
 // (s = -r..r rows, l = -r..r columns), summing to 1.
 std::vector<float> makeBlurWindow(float sigma);
+
+// in: "direction" (2 ch); out: "blurred_direction" (2 ch).
+std::unique_ptr<Stage> makeDirectionalBlurStage(const BlurParams& params);
 
 }  // namespace strand

@@ -4,8 +4,11 @@
 // the cpu, vulkan and opencl implementations.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "strand/stage.hpp"
 
 namespace strand {
 
@@ -47,5 +50,9 @@ struct GaussianDerivativeKernels {
   const float* g2() const { return taps.data() + 2 * (2 * radius + 1); }
 };
 GaussianDerivativeKernels makeGaussianDerivativeKernels(float sigma);
+
+// in: "image" (1 ch, [0,1]); out: "vesselness" (1 ch V), "direction"
+// (2 ch V' = v1 V) and "scale" (1 ch, index of the winning sigma).
+std::unique_ptr<Stage> makeFrangiStage(const FrangiParams& params);
 
 }  // namespace strand

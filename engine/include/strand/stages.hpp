@@ -1,19 +1,12 @@
-// The stages the engine ships, as pipeline operators.
+// Every stage the engine ships, as pipeline operators: the factories with
+// their Params, and the registry (name, parameters, benchmarks) that lists
+// them all (stage_registry.hpp).
 #pragma once
-
-#include <memory>
 
 #include "strand/directional_blur.hpp"
 #include "strand/frangi.hpp"
-#include "strand/stage.hpp"
-
-namespace strand {
-
-// in: "image" (1 ch, [0,1]); out: "vesselness" (1 ch V), "direction"
-// (2 ch V' = v1 V) and "scale" (1 ch, index of the winning sigma).
-std::unique_ptr<Stage> makeFrangiStage(const FrangiParams& params);
-
-// in: "direction" (2 ch); out: "blurred_direction" (2 ch).
-std::unique_ptr<Stage> makeDirectionalBlurStage(const BlurParams& params);
-
-}  // namespace strand
+#include "strand/optical_flow.hpp"
+#include "strand/projection.hpp"
+#include "strand/remap.hpp"
+#include "strand/reproject.hpp"
+#include "strand/stage_registry.hpp"

@@ -4,8 +4,40 @@
 #include "strand/cli/commands.hpp"
 #include "strand/device.hpp"
 #include "strand/io/json.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand::cli {
+namespace {
+
+// The stage registry: every stage with its parameters and benchmarks.
+io::Json stagesJson(std::string& text) {
+  io::Json stages = io::Json::array();
+  text += "stages:\n";
+  for (const StageEntry& e : stageRegistry()) {
+    io::Json params = io::Json::array();
+    std::string paramText;
+    for (const ParamDoc& p : e.params) {
+      params.push(io::Json::object().set("name", p.name).set("default", p.defaultValue).set("help", p.help));
+      paramText += (paramText.empty() ? "" : ", ") + p.name + " (" + p.defaultValue + ")";
+    }
+    io::Json benches = io::Json::array();
+    std::string benchText;
+    for (const BenchEntry& b : e.benches) {
+      benches.push(io::Json::object().set("name", b.name).set("group", b.group).set("summary", b.summary));
+      benchText += (benchText.empty() ? "" : ", ") + b.name;
+    }
+    stages.push(io::Json::object()
+                    .set("name", e.name)
+                    .set("summary", e.summary)
+                    .set("params", std::move(params))
+                    .set("benchmarks", std::move(benches)));
+    text += "  " + e.name + ": " + e.summary + "\n     params: " + paramText + "\n     bench: " + benchText +
+            "\n";
+  }
+  return stages;
+}
+
+}  // namespace
 
 int cmdInfo(int argc, char** argv) {
   Args args(argc, argv, 2, {}, {"json"});
@@ -49,9 +81,11 @@ int cmdInfo(int argc, char** argv) {
     b.set("devices", std::move(list));
     backends.push(std::move(b));
   }
+  io::Json stages = stagesJson(text);
   if (args.flag("json")) {
     io::Json root = io::Json::object();
     root.set("backends", std::move(backends));
+    root.set("stages", std::move(stages));
     std::printf("%s\n", root.dump(2).c_str());
   } else {
     std::fputs(text.c_str(), stdout);

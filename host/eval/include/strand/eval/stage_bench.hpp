@@ -8,21 +8,23 @@
 #include <vector>
 
 #include "strand/backend.hpp"
-#include "strand/directional_blur.hpp"
-#include "strand/frangi.hpp"
 #include "strand/io/json.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand::eval {
 
 struct StageBenchConfig {
-  std::string stage = "frangi";  // frangi | blur | segment (frangi + blur)
+  std::string stage = "frangi";  // a benchmark of the stage registry (strand::benchNames())
   int width = 640;
   int height = 480;
   int frames = 30;  // timed frames
   int warmup = 3;   // untimed frames first
   bool wall = false;
-  FrangiParams frangi;
-  BlurParams blur;
+  // Frames submitted before the oldest is waited for. 1 (the default) times
+  // each stage alone; with 2 the next frame is recorded while one runs, and
+  // on the cpu drivers a stage timer then also counts the other frame's work.
+  int framesInFlight = 1;
+  StageParamSet params;  // per stage name; a missing stage runs with its defaults
 };
 
 struct StageBenchResult {
@@ -32,7 +34,13 @@ struct StageBenchResult {
   io::Json toJson() const;
 };
 
+// Runs the registry's benchmark config.stage on the synthetic inputs of
+// eval/bench_inputs.hpp. Throws InvalidArgument for an unknown stage or bad
+// counts, naming the known stages.
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& config);
+// The timing loop behind benchStage, for a case built by hand; config.stage
+// only names the result row.
+StageBenchResult runBenchCase(Backend& backend, BenchCase benchCase, const StageBenchConfig& config);
 
 // The result row for per-frame samples (ms) of one stage on one backend;
 // width x height are the pixels (or samples) each frame processes.
