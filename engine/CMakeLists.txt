@@ -3,10 +3,15 @@
 # declare the same entries on a line "// entries: a b c". Each entry of a
 # .comp is compiled to SPIR-V with -DENTRY_<A> (a GLSL error fails the build);
 # each .cl kernel is named <p>_<a>. Both are embedded with a SHA-256.
+# Includes: shaders/*.glsl (GLSL, or the per-pixel math both dialects share,
+# see shaders/dialect.glsl) and kernels/*.clh (OpenCL only). glslang finds
+# them with -I; for OpenCL they are embedded too and resolved when a program
+# is built (engine/opencl/opencl_program_cache.cpp).
 # ---------------------------------------------------------------------------
 file(GLOB STRAND_SHADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.comp)
 file(GLOB STRAND_KERNELS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cl)
 file(GLOB STRAND_SHADER_INCLUDES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
+file(GLOB STRAND_KERNEL_INCLUDES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.clh)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${STRAND_SHADERS} ${STRAND_KERNELS})
 
 function(strand_read_entries file out)
@@ -57,6 +62,11 @@ foreach(cl IN LISTS STRAND_KERNELS)
   endif()
   list(APPEND cl_inputs "${prog}=${cl}")
 endforeach()
+set(cl_includes "")
+foreach(inc IN LISTS STRAND_KERNEL_INCLUDES STRAND_SHADER_INCLUDES)
+  file(RELATIVE_PATH name ${PROJECT_SOURCE_DIR} ${inc})
+  list(APPEND cl_includes "${name}=${inc}")
+endforeach()
 
 set(spirv_cpp ${STRAND_GENERATED_DIR}/embedded_spirv.cpp)
 set(opencl_cpp ${STRAND_GENERATED_DIR}/embedded_opencl.cpp)
@@ -64,6 +74,7 @@ set(entries_cpp ${STRAND_GENERATED_DIR}/program_entries.cpp)
 # Lists travel to the script joined with '|' (a ';' would split the argument).
 string(REPLACE ";" "|" spirv_inputs_arg "${spirv_inputs}")
 string(REPLACE ";" "|" cl_inputs_arg "${cl_inputs}")
+string(REPLACE ";" "|" cl_includes_arg "${cl_includes}")
 add_custom_command(
   OUTPUT ${spirv_cpp}
   COMMAND ${CMAKE_COMMAND} -DMODE=spirv -DOUTPUT=${spirv_cpp} "-DINPUTS=${spirv_inputs_arg}"
@@ -74,8 +85,9 @@ add_custom_command(
 add_custom_command(
   OUTPUT ${opencl_cpp}
   COMMAND ${CMAKE_COMMAND} -DMODE=text -DOUTPUT=${opencl_cpp} "-DINPUTS=${cl_inputs_arg}"
-          -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${STRAND_KERNELS} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+          "-DINCLUDES=${cl_includes_arg}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${STRAND_KERNELS} ${STRAND_KERNEL_INCLUDES} ${STRAND_SHADER_INCLUDES}
+          ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 file(WRITE ${entries_cpp}.in

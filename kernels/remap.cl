@@ -1,20 +1,14 @@
 // Bilinear remap, dst(x, y) = src(map(x, y)) (cv::remap INTER_LINEAR
-// conventions). Twin of shaders/remap.comp and engine/cpu/remap.cpp.
+// conventions). Twin of shaders/remap.comp and engine/cpu/remap.cpp; the
+// bilinear blend is in shaders/remap_math.glsl.
 // entries: bilinear
 //
 // Arguments as in shaders/remap.comp: src, mapX, mapY, dst, then srcWidth,
 // srcHeight, width, height, channels, mapStride, mapYOffset, border,
 // borderValue.
 
-// No fused multiply-add contraction: the cpu reference rounds every product.
-#pragma OPENCL FP_CONTRACT OFF
-
-#ifndef LOCAL_X
-#define LOCAL_X 16
-#endif
-#ifndef LOCAL_Y
-#define LOCAL_Y 16
-#endif
+#include "common.clh"
+#include "remap_math.glsl"
 
 // One tap, with its own border rule.
 inline float tap(__global const float* src, int srcWidth, int srcHeight, int channels, int border,
@@ -26,10 +20,9 @@ inline float tap(__global const float* src, int srcWidth, int srcHeight, int cha
   return src[(ty * srcWidth + tx) * channels + c];
 }
 
-__kernel __attribute__((reqd_work_group_size(LOCAL_X, LOCAL_Y, 1)))
-void remap_bilinear(__global const float* src, __global const float* mapx, __global const float* mapy,
-                    __global float* dst, int srcWidth, int srcHeight, int width, int height, int channels,
-                    int mapStride, int mapYOffset, int border, float borderValue) {
+KERNEL void remap_bilinear(__global const float* src, __global const float* mapx, __global const float* mapy,
+                           __global float* dst, int srcWidth, int srcHeight, int width, int height,
+                           int channels, int mapStride, int mapYOffset, int border, float borderValue) {
   const int x = get_global_id(0), y = get_global_id(1);
   if (x >= width || y >= height) return;
   const int i = y * width + x;
@@ -51,18 +44,15 @@ void remap_bilinear(__global const float* src, __global const float* mapx, __glo
     // All four taps inside (the common case): no border rule.
     const int s0 = (ya * srcWidth + xa) * channels, s1 = s0 + srcWidth * channels;
     for (int c = 0; c < channels; ++c) {
-      const float top = (1.0f - ax) * src[s0 + c] + ax * src[s0 + channels + c];
-      const float bottom = (1.0f - ax) * src[s1 + c] + ax * src[s1 + channels + c];
-      dst[o + c] = (1.0f - ay) * top + ay * bottom;
+      dst[o + c] =
+          bilinearMix(ax, ay, src[s0 + c], src[s0 + channels + c], src[s1 + c], src[s1 + channels + c]);
     }
     return;
   }
   for (int c = 0; c < channels; ++c) {
-    const float top = (1.0f - ax) * tap(src, srcWidth, srcHeight, channels, border, borderValue, xa, ya, c) +
-                      ax * tap(src, srcWidth, srcHeight, channels, border, borderValue, xa + 1, ya, c);
-    const float bottom =
-        (1.0f - ax) * tap(src, srcWidth, srcHeight, channels, border, borderValue, xa, ya + 1, c) +
-        ax * tap(src, srcWidth, srcHeight, channels, border, borderValue, xa + 1, ya + 1, c);
-    dst[o + c] = (1.0f - ay) * top + ay * bottom;
+    dst[o + c] = bilinearMix(ax, ay, tap(src, srcWidth, srcHeight, channels, border, borderValue, xa, ya, c),
+                             tap(src, srcWidth, srcHeight, channels, border, borderValue, xa + 1, ya, c),
+                             tap(src, srcWidth, srcHeight, channels, border, borderValue, xa, ya + 1, c),
+                             tap(src, srcWidth, srcHeight, channels, border, borderValue, xa + 1, ya + 1, c));
   }
 }

@@ -1,7 +1,9 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Directional blur of V' (Jackson 2016, Algorithm 1) and the orientation-
 // tensor mode. Twin of kernels/directional_blur.cl and
-// engine/cpu/directional_blur.cpp.
+// engine/cpu/directional_blur.cpp; per-pixel steps in
+// shaders/directional_blur_math.glsl.
 // entries: sign tensor
 //
 // Both: src (w*h*2) -> dst (w*h*2); window = (2r+1)^2 normalised Gaussian
@@ -11,6 +13,8 @@
 // pixels, while every pixel still visits its window in the same order.
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
+
+#include "directional_blur_math.glsl"
 
 #define PIX 4
 
@@ -27,18 +31,6 @@ vec2 fetch(int x, int y) {
   const int i = clamp(y, 0, p.height - 1) * p.width + clamp(x, 0, p.width - 1);
   return vec2(src[2 * i], src[2 * i + 1]);
 }
-
-#if defined(ENTRY_TENSOR)
-// Double-angle form weighted by magnitude: |q| (cos 2phi, sin 2phi).
-vec2 doubleAngle(vec2 q) {
-  const float m2 = q.x * q.x + q.y * q.y;
-  if (m2 > 0.0) {
-    const float inv = 1.0 / sqrt(m2);
-    return vec2((q.x * q.x - q.y * q.y) * inv, (2.0 * q.x * q.y) * inv);
-  }
-  return vec2(0.0);
-}
-#endif
 
 void main() {
   const int x0 = int(gl_GlobalInvocationID.x) * PIX, y = int(gl_GlobalInvocationID.y);
@@ -57,19 +49,14 @@ void main() {
 #if defined(ENTRY_SIGN)
       q[o] = fetch(x0 + o - r, y + s);
 #else
-      q[o] = doubleAngle(fetch(x0 + o - r, y + s));
+      q[o] = double_angle(fetch(x0 + o - r, y + s));
 #endif
     }
     for (int l = -r; l <= r; ++l) {
       const float g = window[(s + r) * n + (l + r)];
 #if defined(ENTRY_SIGN)
       if (l != 0 || s != 0) {
-        for (int o = 0; o < PIX; ++o) {
-          // Added when it agrees with the running sum, subtracted otherwise.
-          const float d = acc[o].x * q[o].x + acc[o].y * q[o].y;
-          const float sg = d > 0.0 ? g : -g;
-          acc[o] += sg * q[o];
-        }
+        for (int o = 0; o < PIX; ++o) acc[o] = sign_accumulate(acc[o], q[o], g);
       }
 #else
       for (int o = 0; o < PIX; ++o) acc[o] += g * q[o];
@@ -78,24 +65,16 @@ void main() {
 #if defined(ENTRY_SIGN)
       q[PIX - 1] = fetch(x0 + PIX + l, y + s);
 #else
-      q[PIX - 1] = doubleAngle(fetch(x0 + PIX + l, y + s));
+      q[PIX - 1] = double_angle(fetch(x0 + PIX + l, y + s));
 #endif
     }
   }
   for (int o = 0; o < PIX; ++o) {
     if (x0 + o >= p.width) break;
-    vec2 outv = acc[o];
 #if defined(ENTRY_TENSOR)
-    // Back from the double angle: |z| along arg(z)/2, with x >= 0.
-    const vec2 z = acc[o];
-    const float m = sqrt(z.x * z.x + z.y * z.y);
-    outv = vec2(0.0);
-    if (m > 0.0) {
-      const float c2 = z.x / m;
-      const float cx = sqrt(max(0.0, 0.5 * (1.0 + c2)));
-      const float sy = sqrt(max(0.0, 0.5 * (1.0 - c2)));
-      outv = vec2(m * cx, m * (z.y < 0.0 ? -sy : sy));
-    }
+    const vec2 outv = tensor_resolve(acc[o]);
+#else
+    const vec2 outv = acc[o];
 #endif
     const int i = y * p.width + x0 + o;
     dst[2 * i] = outv.x;

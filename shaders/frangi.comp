@@ -1,7 +1,9 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Hessian + Frangi vesselness with ridge direction (Jackson 2016, Eq. 3.1).
 // Twin of kernels/frangi.cl and engine/cpu/frangi.cpp; the dispatch order
-// and argument lists are in engine/gpu/frangi.cpp.
+// and argument lists are in engine/gpu/frangi.cpp, the per-pixel math in
+// shaders/frangi_math.glsl.
 // entries: rows cols response
 //
 // rows:     src (w*h) -> rows (3 planes: g0, g1, g2 along x), sampled
@@ -14,11 +16,7 @@
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 
-int reflect_index(int i, int n) {
-  if (i < 0) i = -i - 1;
-  if (i >= n) i = 2 * n - 1 - i;
-  return clamp(i, 0, n - 1);
-}
+#include "frangi_math.glsl"
 
 // Each invocation computes PIX neighbouring outputs (along x for rows, along
 // y for cols) from a sliding window of registers: one new load per tap
@@ -140,7 +138,7 @@ void main() {
         hess[i] = a;
         hess[plane + i] = b;
         hess[2 * plane + i] = c;
-        s = max(s, sqrt(a * a + 2.0 * b * b + c * c));
+        s = max(s, hessian_norm(a, b, c));
       }
     }
   }
@@ -154,11 +152,6 @@ void main() {
 #endif
 
 #if defined(ENTRY_RESPONSE)
-// 1 - exp(-x) without cancellation for small x (see frangi_math.hpp).
-float one_minus_exp_neg(float x) {
-  return x < 1e-3 ? x * (1.0 - x * (0.5 - x * (1.0 / 6.0))) : 1.0 - exp(-x);
-}
-
 layout(std430, set = 0, binding = 0) readonly buffer Hess { float hess[]; };
 layout(std430, set = 0, binding = 1) readonly buffer MaxS { uint maxS[]; };
 layout(std430, set = 0, binding = 2) buffer Vesselness { float vessel[]; };
@@ -179,40 +172,13 @@ void main() {
   if (x >= p.width || y >= p.height) return;
   const int plane = p.width * p.height, i = y * p.width + x;
   const float hxx = hess[i], hxy = hess[plane + i], hyy = hess[2 * plane + i];
-  float c = p.c;
-  if (p.cAuto != 0) {
-    const float m = uintBitsToFloat(maxS[p.scaleIndex]);
-    c = m > 0.0 ? 0.5 * m : 1.0;
-  }
-  // Same steps as engine/core/frangi_math.hpp.
-  const float half_tr = 0.5 * (hxx + hyy);
-  const float d = 0.5 * (hxx - hyy);
-  const float rr = sqrt(d * d + hxy * hxy);
-  const float mu_p = half_tr + rr, mu_m = half_tr - rr;
-  const bool p_is_l2 = abs(mu_p) >= abs(mu_m);
-  const float l2 = p_is_l2 ? mu_p : mu_m;
-  const float l1 = p_is_l2 ? mu_m : mu_p;
-  const float s2 = l1 * l1 + l2 * l2;
-  float v = 0.0;
-  if (p.polaritySign * l2 < 0.0) {
-    const float rb = l1 / l2;
-    v = exp(-(rb * rb) / (2.0 * p.beta * p.beta)) * one_minus_exp_neg(s2 / (2.0 * c * c));
-  }
-  const float sr = p_is_l2 ? -rr : rr;
-  const vec2 a = vec2(hxy, -d + sr), b = vec2(d + sr, hxy);
-  const float na = dot(a, a), nb = dot(b, b);
-  vec2 e = na >= nb ? a : b;
-  const float nn = max(na, nb);
-  if (nn > 1e-30) {
-    e *= 1.0 / sqrt(nn);
-    if (e.x < 0.0 || (e.x == 0.0 && e.y < 0.0)) e = -e;
-  } else {
-    e = vec2(1.0, 0.0);
-  }
+  const float c = p.cAuto != 0 ? frangi_auto_c(uintBitsToFloat(maxS[p.scaleIndex])) : p.c;
+  const FrangiPixel px = frangi_pixel(hxx, hxy, hyy, p.beta, c, p.polaritySign);
+  const float v = px.v;
   if (p.scaleIndex == 0 || v > vessel[i]) {
     vessel[i] = v;
-    dir[2 * i] = e.x * v;
-    dir[2 * i + 1] = e.y * v;
+    dir[2 * i] = px.dir.x * v;
+    dir[2 * i + 1] = px.dir.y * v;
     scale[i] = float(p.scaleIndex);
   }
 }

@@ -1,7 +1,9 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Brox et al. 2004 optical flow: the passes of engine/cpu/optical_flow.cpp
 // (the reference), with the same arithmetic in the same order. Twin of
 // kernels/optical_flow.cl; engine/gpu/optical_flow.cpp records the sequence.
+// Per-pixel math in shaders/optical_flow_math.glsl.
 // entries: blur_rows blur_cols downsample gradient hessian warp robust smoothness sor update upsample pack
 //
 // Layouts: images are w*h floats, row-major. Multi-plane buffers hold their
@@ -14,45 +16,9 @@
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
 
-int borderIndex(int i, int n, int mirror) {
-  if (mirror != 0) {
-    if (i < 0) i = -i;
-    if (i >= n) i = 2 * (n - 1) - i;
-  }
-  return clamp(i, 0, n - 1);
-}
-
-// Bilinear taps of a point inside [0,w-1]x[0,h-1]: corner indices and weights.
-struct Tap {
-  int i00, i01, i10, i11;
-  float fx, fy;
-};
-
-Tap bilinearTap(int w, int h, float x, float y) {
-  const int x0 = int(floor(x)), y0 = int(floor(y));
-  const int x1 = min(x0 + 1, w - 1), y1 = min(y0 + 1, h - 1);
-  Tap t;
-  t.i00 = y0 * w + x0;
-  t.i01 = y0 * w + x1;
-  t.i10 = y1 * w + x0;
-  t.i11 = y1 * w + x1;
-  t.fx = x - float(x0);
-  t.fy = y - float(y0);
-  return t;
-}
-
-// (1 - fy) ((1 - fx) a + fx b) + fy ((1 - fx) c + fx d), as the cpu.
-float lerp2(Tap t, float a, float b, float c, float d) {
-  const float top = (1.0 - t.fx) * a + t.fx * b;
-  const float bottom = (1.0 - t.fx) * c + t.fx * d;
-  return (1.0 - t.fy) * top + t.fy * bottom;
-}
+#include "optical_flow_math.glsl"
 
 #define SAMPLE(buf, base, t) lerp2(t, buf[(base) + t.i00], buf[(base) + t.i01], buf[(base) + t.i10], buf[(base) + t.i11])
-
-float stencil5(float m2, float m1, float p1, float p2) {
-  return (m2 - 8.0 * m1 + 8.0 * p1 - p2) * (1.0 / 12.0);
-}
 
 #if defined(ENTRY_BLUR_ROWS) || defined(ENTRY_BLUR_COLS)
 // src (w*h) -> dst (w*h): dst = sum_k taps[k] src(x + k - r) along x (rows)
@@ -97,8 +63,8 @@ void main() {
   const int x = int(gl_GlobalInvocationID.x), y = int(gl_GlobalInvocationID.y);
   if (x >= p.wd || y >= p.hd) return;
   const float sx = float(p.ws) / float(p.wd), sy = float(p.hs) / float(p.hd);
-  const float cy = clamp((float(y) + 0.5) * sy - 0.5, 0.0, float(p.hs - 1));
-  const float cx = clamp((float(x) + 0.5) * sx - 0.5, 0.0, float(p.ws - 1));
+  const float cy = resampleCoord(y, sy, p.hs);
+  const float cx = resampleCoord(x, sx, p.ws);
   const Tap t = bilinearTap(p.ws, p.hs, cx, cy);
   dst[y * p.wd + x] = SAMPLE(src, 0, t);
 }
@@ -211,17 +177,13 @@ void main() {
   const float iz = terms[i], ix = terms[n + i], iy = terms[2 * n + i];
   const float ixx = terms[3 * n + i], ixy = terms[4 * n + i], iyy = terms[5 * n + i];
   const float ixz = terms[6 * n + i], iyz = terms[7 * n + i];
-  const float a = dflow[i], c = dflow[n + i];
-  const float dz = iz + ix * a + iy * c;
-  const float dxz = ixz + ixx * a + ixy * c;
-  const float dyz = iyz + ixy * a + iyy * c;
-  const float psiD = 1.0 / sqrt(dz * dz + p.gamma * (dxz * dxz + dyz * dyz) + p.eps2);
-  const float g = p.gamma * psiD;
-  coef[i] = psiD * ix * ix + g * (ixx * ixx + ixy * ixy);
-  coef[n + i] = psiD * iy * iy + g * (ixy * ixy + iyy * iyy);
-  coef[2 * n + i] = psiD * ix * iy + g * (ixx * ixy + ixy * iyy);
-  coef[3 * n + i] = -(psiD * ix * iz + g * (ixx * ixz + ixy * iyz));
-  coef[4 * n + i] = -(psiD * iy * iz + g * (ixy * ixz + iyy * iyz));
+  const DataTerm dt =
+      robustData(iz, ix, iy, ixx, ixy, iyy, ixz, iyz, dflow[i], dflow[n + i], p.gamma, p.eps2);
+  coef[i] = dt.d1;
+  coef[n + i] = dt.d2;
+  coef[2 * n + i] = dt.a12;
+  coef[3 * n + i] = dt.b1;
+  coef[4 * n + i] = dt.b2;
 
   const int ro = y * w;
   const int e = ro + borderIndex(x + 1, w, p.mirror), wi = ro + borderIndex(x - 1, w, p.mirror);
@@ -230,7 +192,7 @@ void main() {
   const float uy = 0.5 * ((flow[s] + dflow[s]) - (flow[no] + dflow[no]));
   const float vx = 0.5 * ((flow[n + e] + dflow[n + e]) - (flow[n + wi] + dflow[n + wi]));
   const float vy = 0.5 * ((flow[n + s] + dflow[n + s]) - (flow[n + no] + dflow[n + no]));
-  coef[5 * n + i] = 1.0 / sqrt(ux * ux + uy * uy + vx * vx + vy * vy + p.eps2);
+  coef[5 * n + i] = psiSmooth(ux, uy, vx, vy, p.eps2);
 }
 #endif
 
@@ -250,10 +212,10 @@ void main() {
   const int w = p.width, h = p.height, n = w * h;
   if (x >= w || y >= h) return;
   const int i = y * w + x, ps = 5 * n;
-  const float we = x + 1 < w ? p.alpha * (0.5 * (coef[ps + i] + coef[ps + i + 1])) : 0.0;
-  const float ww = x > 0 ? p.alpha * (0.5 * (coef[ps + i - 1] + coef[ps + i])) : 0.0;
-  const float ws = y + 1 < h ? p.alpha * (0.5 * (coef[ps + i] + coef[ps + i + w])) : 0.0;
-  const float wn = y > 0 ? p.alpha * (0.5 * (coef[ps + i - w] + coef[ps + i])) : 0.0;
+  const float we = x + 1 < w ? edgeWeight(p.alpha, coef[ps + i], coef[ps + i + 1]) : 0.0;
+  const float ww = x > 0 ? edgeWeight(p.alpha, coef[ps + i - 1], coef[ps + i]) : 0.0;
+  const float ws = y + 1 < h ? edgeWeight(p.alpha, coef[ps + i], coef[ps + i + w]) : 0.0;
+  const float wn = y > 0 ? edgeWeight(p.alpha, coef[ps + i - w], coef[ps + i]) : 0.0;
   const int e = x + 1 < w ? i + 1 : i, wi = x > 0 ? i - 1 : i;
   const int s = y + 1 < h ? i + w : i, no = y > 0 ? i - w : i;
   const float divU = we * (flow[e] - flow[i]) + ww * (flow[wi] - flow[i]) + ws * (flow[s] - flow[i]) +
@@ -295,9 +257,9 @@ void main() {
   const float su = wE * dflow[e] + wW * dflow[wi] + wS * dflow[s] + wN * dflow[no];
   const float sv = wE * dflow[n + e] + wW * dflow[n + wi] + wS * dflow[n + s] + wN * dflow[n + no];
   const float a12 = coef[2 * n + i];
-  const float u1 = (1.0 - p.omega) * dflow[i] + p.omega * ((coef[3 * n + i] - a12 * dflow[n + i] + su) * coef[i]);
+  const float u1 = sorRelax(dflow[i], p.omega, coef[3 * n + i] - a12 * dflow[n + i] + su, coef[i]);
   dflow[i] = u1;
-  dflow[n + i] = (1.0 - p.omega) * dflow[n + i] + p.omega * ((coef[4 * n + i] - a12 * u1 + sv) * coef[n + i]);
+  dflow[n + i] = sorRelax(dflow[n + i], p.omega, coef[4 * n + i] - a12 * u1 + sv, coef[n + i]);
 }
 #endif
 
@@ -336,8 +298,8 @@ void main() {
   if (x >= p.wf || y >= p.hf) return;
   const float sx = float(p.wc) / float(p.wf), sy = float(p.hc) / float(p.hf);
   const float gx = float(p.wf) / float(p.wc), gy = float(p.hf) / float(p.hc);
-  const float cy = clamp((float(y) + 0.5) * sy - 0.5, 0.0, float(p.hc - 1));
-  const float cx = clamp((float(x) + 0.5) * sx - 0.5, 0.0, float(p.wc - 1));
+  const float cy = resampleCoord(y, sy, p.hc);
+  const float cx = resampleCoord(x, sx, p.wc);
   const Tap t = bilinearTap(p.wc, p.hc, cx, cy);
   const int i = y * p.wf + x;
   fine[i] = SAMPLE(coarse, 0, t) * gx;

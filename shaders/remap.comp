@@ -1,6 +1,8 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Bilinear remap, dst(x, y) = src(map(x, y)) (cv::remap INTER_LINEAR
-// conventions). Twin of kernels/remap.cl and engine/cpu/remap.cpp.
+// conventions). Twin of kernels/remap.cl and engine/cpu/remap.cpp; the
+// bilinear blend is in shaders/remap_math.glsl.
 // entries: bilinear
 //
 // buffers: 0 src (srcWidth*srcHeight*channels), 1 mapX, 2 mapY (source
@@ -11,6 +13,8 @@
 // 2-D dispatch: global {width, height}
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
+
+#include "remap_math.glsl"
 
 layout(std430, set = 0, binding = 0) readonly buffer Src { float src[]; };
 layout(std430, set = 0, binding = 1) readonly buffer MapX { float mapx[]; };
@@ -59,15 +63,13 @@ void main() {
     // All four taps inside (the common case): no border rule.
     const int s0 = (ya * p.srcWidth + xa) * p.channels, s1 = s0 + p.srcWidth * p.channels;
     for (int c = 0; c < p.channels; ++c) {
-      const float top = (1.0 - ax) * src[s0 + c] + ax * src[s0 + p.channels + c];
-      const float bottom = (1.0 - ax) * src[s1 + c] + ax * src[s1 + p.channels + c];
-      dst[o + c] = (1.0 - ay) * top + ay * bottom;
+      dst[o + c] =
+          bilinearMix(ax, ay, src[s0 + c], src[s0 + p.channels + c], src[s1 + c], src[s1 + p.channels + c]);
     }
     return;
   }
   for (int c = 0; c < p.channels; ++c) {
-    const float top = (1.0 - ax) * tap(xa, ya, c) + ax * tap(xa + 1, ya, c);
-    const float bottom = (1.0 - ax) * tap(xa, ya + 1, c) + ax * tap(xa + 1, ya + 1, c);
-    dst[o + c] = (1.0 - ay) * top + ay * bottom;
+    dst[o + c] =
+        bilinearMix(ax, ay, tap(xa, ya, c), tap(xa + 1, ya, c), tap(xa, ya + 1, c), tap(xa + 1, ya + 1, c));
   }
 }

@@ -1,6 +1,8 @@
 #version 450
+#extension GL_GOOGLE_include_directive : require
 // Disparity -> 3-D points with the 4x4 matrix Q (cv::reprojectImageTo3D).
-// Twin of kernels/reproject.cl and engine/cpu/reproject.cpp.
+// Twin of kernels/reproject.cl and engine/cpu/reproject.cpp; the per-pixel
+// math is in shaders/reproject_math.glsl.
 // entries: xyz
 //
 // buffers: 0 disparity (width*height), 1 xyz (3 per pixel), 2 valid (1)
@@ -8,6 +10,8 @@
 // 2-D dispatch: global {width, height}
 
 layout(local_size_x_id = 0, local_size_y_id = 1) in;
+
+#include "reproject_math.glsl"
 
 layout(std430, set = 0, binding = 0) readonly buffer Disparity { float disparity[]; };
 layout(std430, set = 0, binding = 1) writeonly buffer Xyz { float xyz[]; };
@@ -23,24 +27,9 @@ void main() {
   const int x = int(gl_GlobalInvocationID.x), y = int(gl_GlobalInvocationID.y);
   if (x >= p.width || y >= p.height) return;
   const int i = y * p.width + x;
-  const float d = disparity[i], fx = float(x), fy = float(y);
-  vec3 o = vec3(0.0);
-  // A comparison is false for NaN: non-finite disparities are missing.
-  bool ok = abs(d) <= 3.0e38 && d >= p.minDisparity;
-  if (ok) {
-    const float hw = p.q[12] * fx + p.q[13] * fy + p.q[14] * d + p.q[15];
-    ok = hw != 0.0;
-    if (ok) {
-      const float iw = 1.0 / hw;
-      o = vec3((p.q[0] * fx + p.q[1] * fy + p.q[2] * d + p.q[3]) * iw,
-               (p.q[4] * fx + p.q[5] * fy + p.q[6] * d + p.q[7]) * iw,
-               (p.q[8] * fx + p.q[9] * fy + p.q[10] * d + p.q[11]) * iw);
-      ok = abs(o.x + o.y + o.z) <= 3.0e38;
-    }
-  }
-  if (!ok) o = vec3(0.0);
-  xyz[3 * i] = o.x;
-  xyz[3 * i + 1] = o.y;
-  xyz[3 * i + 2] = o.z;
-  valid[i] = ok ? 1.0 : 0.0;
+  const ReprojectedPixel r = reprojectPixel(p.q, float(x), float(y), disparity[i], p.minDisparity);
+  xyz[3 * i] = r.xyz.x;
+  xyz[3 * i + 1] = r.xyz.y;
+  xyz[3 * i + 2] = r.xyz.z;
+  valid[i] = r.ok ? 1.0 : 0.0;
 }

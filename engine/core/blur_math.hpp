@@ -1,6 +1,6 @@
 // Per-pixel steps of the two directional-blur modes, shared by the cpu
-// backend; shaders/directional_blur.comp and kernels/directional_blur.cl
-// follow the same order of operations.
+// backend; shaders/directional_blur_math.glsl (used by both GPU programs)
+// follows the same order of operations.
 #pragma once
 
 #include <cmath>

@@ -1,6 +1,6 @@
 // Per-pixel Frangi response and ridge direction of a 2x2 symmetric Hessian.
-// shaders/frangi.comp and kernels/frangi.cl implement the same steps in the
-// same order, so the three backends agree to rounding. The cpu form is
+// shaders/frangi_math.glsl (used by both GPU programs) implements the same
+// steps in the same order, so the three backends agree to rounding. The cpu form is
 // branch-free (selects only) and uses a polynomial exp, so that GCC
 // vectorises the per-pixel loop; the GPU twins use their native exp.
 #pragma once

@@ -1,6 +1,7 @@
 // Programs embedded into the binary at build time: SPIR-V compiled from
-// shaders/*.comp (one blob per program entry) and the OpenCL C sources of
-// kernels/*.cl (one per program). Generated sources live in the build tree.
+// shaders/*.comp (one blob per program entry), the OpenCL C sources of
+// kernels/*.cl (one per program) and the files they #include
+// (kernels/*.clh, shaders/*.glsl). Generated sources live in the build tree.
 #pragma once
 
 #include <cstddef>
@@ -10,10 +11,10 @@
 namespace strand::gpu {
 
 struct EmbeddedProgram {
-  const char* name;           // SPIR-V: "<program>_<entry>"; OpenCL: "<program>"
+  const char* name;           // SPIR-V: "<program>/<entry>"; OpenCL: "<program>"; include: its path
   const unsigned char* data;  // SPIR-V words, or the OpenCL C text (not NUL-terminated in size)
   std::size_t size;           // bytes
-  const char* sha256;         // of the source file contents
+  const char* sha256;         // of the contents; an OpenCL program's also covers its includes
 };
 
 struct ProgramEntry {
@@ -24,6 +25,8 @@ struct ProgramEntry {
 // SPIR-V blobs are named "<program>/<entry>"; OpenCL sources "<program>".
 std::span<const EmbeddedProgram> spirvPrograms();
 std::span<const EmbeddedProgram> openclSources();
+// The files OpenCL sources include, named by path: "shaders/frangi_math.glsl".
+std::span<const EmbeddedProgram> openclIncludes();
 // Every program entry; the build checks that .comp and .cl declare the same.
 std::span<const ProgramEntry> programEntryTable();
 

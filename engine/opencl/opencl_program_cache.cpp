@@ -1,5 +1,7 @@
 #include "opencl/opencl_program_cache.hpp"
 
+#include <algorithm>
+
 #include "gpu/embedded_programs.hpp"
 #include "opencl/opencl_check.hpp"
 #include "opencl/opencl_device.hpp"
@@ -8,6 +10,8 @@
 namespace strand::opencl {
 
 namespace {
+
+constexpr int kMaxIncludeDepth = 16;
 
 std::string localName(std::array<std::uint32_t, 2> local) {
   return std::to_string(local[0]) + "x" + std::to_string(local[1]);
@@ -49,7 +53,82 @@ const gpu::EmbeddedProgram& requireSource(const std::string& program, const std:
   return *source;
 }
 
+std::string knownIncludes() {
+  std::string known;
+  for (const auto& p : gpu::openclIncludes()) known += std::string(known.empty() ? "" : ", ") + p.name;
+  return known.empty() ? "none" : known;
+}
+
+// The include whose file name (after the last '/') is name.
+const gpu::EmbeddedProgram* findInclude(std::string_view name) {
+  for (const auto& p : gpu::openclIncludes()) {
+    const std::string_view path = p.name;
+    if (path.substr(path.rfind('/') + 1) == name) return &p;
+  }
+  return nullptr;
+}
+
+std::string_view skipBlanks(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  return s;
+}
+
+// True for a line `#include ...` (blanks allowed before and after '#'),
+// setting *name to the text between the quotes; the same rule as
+// cmake/embed_files.cmake, which has already rejected other forms.
+bool parseInclude(std::string_view line, std::string_view* name) {
+  line = skipBlanks(line);
+  if (line.empty() || line.front() != '#') return false;
+  line = skipBlanks(line.substr(1));
+  if (!line.starts_with("include")) return false;
+  line = skipBlanks(line.substr(7));
+  const std::size_t close =
+      line.size() > 1 && line.front() == '"' ? line.find('"', 1) : std::string_view::npos;
+  *name = close == std::string_view::npos ? std::string_view{} : line.substr(1, close - 1);
+  return true;
+}
+
+void expandInto(const std::string& file, std::string_view text, int depth, std::string* out) {
+  *out += "#line 1 \"" + file + "\"\n";
+  std::size_t lineNo = 0;
+  while (!text.empty()) {
+    const std::size_t end = std::min(text.find('\n'), text.size());
+    const std::string_view line = text.substr(0, end);
+    text.remove_prefix(std::min(end + 1, text.size()));
+    ++lineNo;
+    std::string_view name;
+    if (!parseInclude(line, &name)) {
+      out->append(line);
+      out->push_back('\n');
+      continue;
+    }
+    const std::string where = "opencl: " + file + ":" + std::to_string(lineNo);
+    if (name.empty()) {
+      throw Error(ErrorCode::CompileFailure, where, "only #include \"name\" is supported");
+    }
+    const gpu::EmbeddedProgram* include = findInclude(name);
+    if (include == nullptr) {
+      throw Error(
+          ErrorCode::CompileFailure, where,
+          "#include \"" + std::string(name) + "\" is not embedded (embedded: " + knownIncludes() + ")");
+    }
+    if (depth >= kMaxIncludeDepth) {
+      throw Error(ErrorCode::CompileFailure, where,
+                  "#include \"" + std::string(name) + "\" nests deeper than " +
+                      std::to_string(kMaxIncludeDepth) + " (an include cycle?)");
+    }
+    expandInto(include->name, {reinterpret_cast<const char*>(include->data), include->size}, depth + 1, out);
+    *out += "#line " + std::to_string(lineNo + 1) + " \"" + file + "\"\n";
+  }
+}
+
 }  // namespace
+
+std::string expandIncludes(const std::string& file, std::string_view text) {
+  std::string out;
+  expandInto(file, text, 0, &out);
+  return out;
+}
 
 std::string buildOptions(std::array<std::uint32_t, 2> local) {
   return "-cl-std=CL1.2 -DLOCAL_X=" + std::to_string(local[0]) + " -DLOCAL_Y=" + std::to_string(local[1]);
@@ -98,11 +177,14 @@ std::size_t ProgramCache::size() const {
 Program ProgramCache::build(const std::string& program, std::array<std::uint32_t, 2> local,
                             std::string* error) {
   const gpu::EmbeddedProgram& source = requireSource(program, "");
-  const char* text = reinterpret_cast<const char*>(source.data);
-  const std::size_t length = source.size;
+  const std::string file = "kernels/" + program + ".cl";
+  const std::string expanded =
+      expandIncludes(file, {reinterpret_cast<const char*>(source.data), source.size});
+  const char* text = expanded.data();
+  const std::size_t length = expanded.size();
   cl_int err = CL_SUCCESS;
   Program built = Program::adopt(clCreateProgramWithSource(context_, 1, &text, &length, &err));
-  check(err, "clCreateProgramWithSource", "kernels/" + program + ".cl");
+  check(err, "clCreateProgramWithSource", file);
   const std::string options = buildOptions(local);
   err = clBuildProgram(built.get(), 1, &device_, options.c_str(), nullptr, nullptr);
   if (err == CL_BUILD_PROGRAM_FAILURE || err == CL_INVALID_BUILD_OPTIONS ||
@@ -112,11 +194,11 @@ Program ProgramCache::build(const std::string& program, std::array<std::uint32_t
       deviceName = deviceString(device_, CL_DEVICE_NAME, "CL_DEVICE_NAME");
     } catch (const Error&) {
     }
-    *error = describeError(err) + " building kernels/" + program + ".cl with '" + options + "' for " +
-             deviceName + ":\n" + buildLog(built.get(), device_);
+    *error = describeError(err) + " building " + file + " with '" + options + "' for " + deviceName + ":\n" +
+             buildLog(built.get(), device_);
     return {};
   }
-  check(err, "clBuildProgram", "kernels/" + program + ".cl");
+  check(err, "clBuildProgram", file);
   return built;
 }
 

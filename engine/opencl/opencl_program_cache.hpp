@@ -1,7 +1,8 @@
 // Built cl_programs, one per (program, local size), keyed with the embedded
-// source's SHA-256. Thread-safe: a program is built once even when several
-// threads ask for it at the same time; a failed build is remembered and
-// reported again (with the same build log) rather than retried.
+// source's SHA-256 (which covers its includes). Thread-safe: a program is
+// built once even when several threads ask for it at the same time; a failed
+// build is remembered and reported again (with the same build log) rather
+// than retried.
 #pragma once
 
 #include <CL/cl.h>
@@ -12,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 #include "opencl/opencl_handle.hpp"
 
@@ -19,6 +21,13 @@ namespace strand::opencl {
 
 // "-cl-std=CL1.2 -DLOCAL_X=16 -DLOCAL_Y=16".
 std::string buildOptions(std::array<std::uint32_t, 2> local);
+
+// text of file with each line `#include "name"` replaced by the embedded
+// kernels/name or shaders/name, recursively (as -I kernels -I shaders), and
+// #line directives so build logs name the right file. Textual, before
+// preprocessing: include files carry guards. Throws CompileFailure for an
+// include that is not embedded or nests too deep (a cycle).
+std::string expandIncludes(const std::string& file, std::string_view text);
 
 // Throws InvalidArgument when program (kernels/<program>.cl) or entry is not
 // embedded, listing what is.
@@ -31,7 +40,8 @@ class ProgramCache {
   ProgramCache& operator=(const ProgramCache&) = delete;
 
   // The built program; throws InvalidArgument (unknown program),
-  // CompileFailure (with the full build log) or DeviceFailure.
+  // CompileFailure (with the full build log, or naming a missing include) or
+  // DeviceFailure.
   Program get(const std::string& program, std::array<std::uint32_t, 2> local);
   std::size_t size() const;
 
