@@ -16,8 +16,9 @@ option(STRAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
 find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(OpenCL REQUIRED)
-# calib3d (+ features2d for its blob detector): stereo and mirror calibration.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
+# calib3d (+ features2d for its blob detector): stereo and mirror calibration;
+# video: the .flo writer (cv::writeOpticalFlow).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d video)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
 # Boost.Graph (header-only): the exact min-cut of the motion segmentation.

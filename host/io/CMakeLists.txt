@@ -2,4 +2,4 @@
 # writes files or hands frames between OpenCV and the engine.
 strand_host_library(io
   PUBLIC strand_engine opencv_core
-  PRIVATE opencv_imgcodecs opencv_imgproc TIFF::TIFF)
+  PRIVATE opencv_imgcodecs opencv_imgproc opencv_video TIFF::TIFF)

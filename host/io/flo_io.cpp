@@ -8,7 +8,10 @@
 #include <iterator>
 #include <vector>
 
+#include <opencv2/video/tracking.hpp>
+
 #include "strand/error.hpp"
+#include "strand/io/convert.hpp"
 
 namespace strand::io {
 namespace {
@@ -28,16 +31,6 @@ float leFloat(const unsigned char* p) {
   float f;
   std::memcpy(&f, &bits, sizeof f);
   return f;
-}
-
-void putLe32(std::vector<unsigned char>& out, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i) out.push_back(static_cast<unsigned char>(v >> (8 * i)));
-}
-
-void putFloat(std::vector<unsigned char>& out, float f) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &f, sizeof bits);
-  putLe32(out, bits);
 }
 
 }  // namespace
@@ -80,19 +73,15 @@ Image readFlo(const std::string& path) {
 void writeFlo(const std::string& path, const Image& flow) {
   require(!flow.empty() && flow.channels() == 2, ErrorCode::InvalidImage, path,
           "a .flo file holds a 2-channel flow field, got " + std::to_string(flow.channels()) + " channel(s)");
-  std::vector<unsigned char> bytes;
-  bytes.reserve(12 + flow.bytes());
-  putFloat(bytes, kTag);
-  putLe32(bytes, static_cast<std::uint32_t>(flow.width()));
-  putLe32(bytes, static_cast<std::uint32_t>(flow.height()));
-  const float* src = flow.data();
-  for (std::size_t i = 0; i < 2 * flow.pixelCount(); ++i) putFloat(bytes, src[i]);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  require(static_cast<bool>(out), ErrorCode::Io, path,
-          "cannot create .flo file (check the directory exists)");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  require(static_cast<bool>(out), ErrorCode::Io, path, "write error");
+  // OpenCV's writer (video module) writes the same Middlebury layout; the
+  // reader above stays ours because it says why a file is bad.
+  bool written = false;
+  try {
+    written = cv::writeOpticalFlow(path, toMat(flow));
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::Io, path, std::string("cannot write .flo file: ") + e.what());
+  }
+  require(written, ErrorCode::Io, path, "cannot create .flo file (check the directory exists)");
 }
 
 }  // namespace strand::io
