@@ -36,6 +36,7 @@
 #include "strand/device.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
+#include "strand/eval/machine_info.hpp"
 #include "strand/eval/stage_bench.hpp"
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/geometry/stereo_rectify.hpp"
@@ -66,25 +67,6 @@ std::vector<std::string> splitComma(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   }
   return out;
-}
-
-std::string loadAverage() {
-  std::ifstream f("/proc/loadavg");
-  std::string one;
-  f >> one;
-  return one.empty() ? "?" : one;
-}
-
-std::string cpuModel() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(colon + 2);
-    }
-  }
-  return "unknown cpu";
 }
 
 std::string fmt(const char* f, double v) {
@@ -333,17 +315,18 @@ class StereoBench {
     Json notes = Json::array();
     for (const auto& n : notes_) notes.push(Json::string(n));
     Json doc = Json::object();
-    doc.set("cpu", cpuModel())
+    doc.set("cpu", strand::eval::cpuModel())
         .set("hardware_threads", static_cast<int>(std::thread::hardware_concurrency()))
         .set("load_average_before", loadBefore_)
-        .set("load_average_after", loadAverage())
+        .set("load_average_after", strand::eval::loadAverage())
         .set("opencv", CV_VERSION)
         .set("notes", std::move(notes))
         .set("results", std::move(results));
     std::ofstream(out_ / "stereo_bench.json") << doc.dump(2) << "\n";
     std::string md = "# Stereo device stages benchmark\n\n";
-    md += "CPU: " + cpuModel() + " (" + std::to_string(std::thread::hardware_concurrency()) +
-          " threads); load average " + loadBefore_ + " before, " + loadAverage() + " after.\n\n";
+    md += "CPU: " + strand::eval::cpuModel() + " (" + std::to_string(std::thread::hardware_concurrency()) +
+          " threads); load average " + loadBefore_ + " before, " + strand::eval::loadAverage() +
+          " after.\n\n";
     md +=
         "Device rows: stage timers, one frame at a time (reproduce one with its `strand bench` command in "
         "stereo_bench.json). Baseline rows: wall time. For project/deproject the frame is N x 1 curve "
@@ -365,7 +348,7 @@ class StereoBench {
   std::vector<std::unique_ptr<strand::Backend>> open_;
   std::vector<Row> rows_;
   std::vector<std::string> notes_;
-  std::string loadBefore_ = loadAverage();
+  std::string loadBefore_ = strand::eval::loadAverage();
   bool failed_ = false;
 };
 

@@ -39,6 +39,7 @@
 #include "strand/device.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
+#include "strand/eval/machine_info.hpp"
 #include "strand/eval/stage_bench.hpp"
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/io/convert.hpp"
@@ -143,26 +144,6 @@ std::string shellQuote(const std::string& s) {
   return out + "'";
 }
 
-// The 1-minute load average: other work on the machine skews every number.
-std::string loadAverage() {
-  std::ifstream f("/proc/loadavg");
-  std::string one;
-  f >> one;
-  return one.empty() ? "?" : one;
-}
-
-std::string cpuModel() {
-  std::ifstream f("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) return line.substr(colon + 2);
-    }
-  }
-  return "unknown cpu";
-}
-
 // Frame counts that keep the whole default run to a few minutes on a
 // 2-core machine, where lavapipe and PoCL are CPU drivers too.
 struct FramePlan {
@@ -253,7 +234,7 @@ class Bench {
   bool skimage_;
   int inFlight_;
   std::string skimageWhy_;
-  std::string loadBefore_ = loadAverage();
+  std::string loadBefore_ = strand::eval::loadAverage();
 
   std::vector<std::unique_ptr<strand::Backend>> open_;
   std::vector<std::string> notMeasured_;  // backends or baselines that did not run, and why
@@ -579,9 +560,9 @@ void Bench::write() const {
   char date[64];
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M %Z", std::localtime(&now));
   std::string md = "# Strand benchmark\n\n";
-  md += std::string("- ") + date + ", " + cpuModel() + ", " +
+  md += std::string("- ") + date + ", " + strand::eval::cpuModel() + ", " +
         std::to_string(std::thread::hardware_concurrency()) + " hardware threads, OpenCV " + CV_VERSION +
-        ", load average " + loadBefore_ + " before / " + loadAverage() + " after, run took " +
+        ", load average " + loadBefore_ + " before / " + strand::eval::loadAverage() + " after, run took " +
         fmt("%.0f", elapsed()) + " s\n";
   md +=
       "- timing `device`: the stage's own timers (cpu: steady clock around the stage; vulkan: timestamp "
