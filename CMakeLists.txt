@@ -22,6 +22,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
 # Boost.Graph (header-only): the exact min-cut of the motion segmentation.
 find_package(Boost 1.74 REQUIRED)
+# nlohmann-json (header-only): every JSON the project writes or reads.
+find_package(nlohmann_json 3.2 REQUIRED)
 
 # Warnings are errors for Strand's own targets.
 add_library(strand_warnings INTERFACE)

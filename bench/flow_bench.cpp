@@ -296,26 +296,27 @@ int main(int argc, char** argv) {
       for (const auto& p : native) {
         std::snprintf(buf, sizeof buf, " %.3f |", r.epe.at(p.name));
         md += buf;
-        epe.set(p.name, r.epe.at(p.name));
+        epe[p.name] = r.epe.at(p.name);
       }
       md += "\n";
-      strand::io::Json j = strand::io::Json::object();
-      j.set("method", r.method).set("device", r.device).set("width", r.width).set("height", r.height);
-      j.set("wall_ms", r.wallMs);
-      if (r.deviceMs >= 0) j.set("device_ms", r.deviceMs);
-      j.set("epe_all", epe);
-      jrows.push(j);
+      strand::io::Json j = {{"method", r.method},
+                            {"device", r.device},
+                            {"width", r.width},
+                            {"height", r.height},
+                            {"wall_ms", r.wallMs}};
+      if (r.deviceMs >= 0) j["device_ms"] = r.deviceMs;
+      j["epe_all"] = std::move(epe);
+      jrows.push_back(std::move(j));
     }
-    strand::io::Json out = strand::io::Json::object();
-    out.set("benchmark", "optical flow, Sintel pairs (EPE over all valid pixels)")
-        .set("frames", frames)
-        .set("warmup", warmup)
-        .set("rows", jrows);
+    const strand::io::Json out = {{"benchmark", "optical flow, Sintel pairs (EPE over all valid pixels)"},
+                                  {"frames", frames},
+                                  {"warmup", warmup},
+                                  {"rows", std::move(jrows)}};
     std::printf("%s", md.c_str());
     if (auto j = args.value("json")) {
       std::FILE* f = std::fopen(j->c_str(), "w");
       require(f != nullptr, ErrorCode::Io, *j, "cannot write");
-      std::fprintf(f, "%s\n", out.dump(2).c_str());
+      std::fprintf(f, "%s\n", strand::io::dumpJson(out, 2).c_str());
       std::fclose(f);
     }
     if (auto m = args.value("markdown")) {

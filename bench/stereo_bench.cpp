@@ -319,22 +319,20 @@ class StereoBench {
     Json results = Json::array();
     for (const Row& row : rows_) {
       Json j = row.r.toJson();
-      j.set("items", static_cast<double>(row.items)).set("unit", row.unit);
-      if (!row.error.empty()) j.set("error", row.error);
-      if (!row.command.empty()) j.set("command", row.command);
-      results.push(std::move(j));
+      j["items"] = row.items;
+      j["unit"] = row.unit;
+      if (!row.error.empty()) j["error"] = row.error;
+      if (!row.command.empty()) j["command"] = row.command;
+      results.push_back(std::move(j));
     }
-    Json notes = Json::array();
-    for (const auto& n : notes_) notes.push(Json::string(n));
-    Json doc = Json::object();
-    doc.set("cpu", cpuModel())
-        .set("hardware_threads", static_cast<int>(std::thread::hardware_concurrency()))
-        .set("load_average_before", loadBefore_)
-        .set("load_average_after", loadAverage())
-        .set("opencv", CV_VERSION)
-        .set("notes", std::move(notes))
-        .set("results", std::move(results));
-    std::ofstream(out_ / "stereo_bench.json") << doc.dump(2) << "\n";
+    const Json doc = {{"cpu", cpuModel()},
+                      {"hardware_threads", std::thread::hardware_concurrency()},
+                      {"load_average_before", loadBefore_},
+                      {"load_average_after", loadAverage()},
+                      {"opencv", CV_VERSION},
+                      {"notes", notes_},
+                      {"results", std::move(results)}};
+    std::ofstream(out_ / "stereo_bench.json") << strand::io::dumpJson(doc, 2) << "\n";
     std::string md = "# Stereo device stages benchmark\n\n";
     md += "CPU: " + cpuModel() + " (" + std::to_string(std::thread::hardware_concurrency()) +
           " threads); load average " + loadBefore_ + " before, " + loadAverage() + " after.\n\n";

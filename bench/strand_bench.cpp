@@ -171,23 +171,23 @@ double median(std::vector<double> v) {
   return strand::eval::medianP90(std::move(v)).first;
 }
 
-// Pulls "key": number out of a flat JSON object (the python script's output).
-std::optional<double> jsonNumber(const std::string& text, const std::string& key) {
-  const std::string pat = "\"" + key + "\":";
-  const auto at = text.find(pat);
-  if (at == std::string::npos) return std::nullopt;
-  const char* p = text.c_str() + at + pat.size();
-  char* end = nullptr;
-  const double v = std::strtod(p, &end);
-  if (end == p) return std::nullopt;
-  return v;
+// The python script's output: one JSON object. Throws with the text when it
+// is not JSON, so a python warning or traceback on stdout shows up as such.
+Json parseSkimageOutput(const std::string& text, const std::string& script) {
+  try {
+    return Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    throw std::runtime_error("output of " + script + " is not valid JSON (" + e.what() + "): " + text);
+  }
 }
-std::string jsonString(const std::string& text, const std::string& key) {
-  const std::string pat = "\"" + key + "\": \"";
-  const auto at = text.find(pat);
-  if (at == std::string::npos) return "?";
-  const auto end = text.find('"', at + pat.size());
-  return text.substr(at + pat.size(), end - at - pat.size());
+std::optional<double> numberField(const Json& doc, const char* key) {
+  const auto it = doc.find(key);
+  if (it == doc.end() || !it->is_number()) return std::nullopt;
+  return it->get<double>();
+}
+std::string stringField(const Json& doc, const char* key) {
+  const auto it = doc.find(key);
+  return it != doc.end() && it->is_string() ? it->get<std::string>() : "?";
 }
 
 // strand::eval::benchStage with one frame in flight: each frame is submitted after
@@ -422,14 +422,15 @@ void Bench::benchSkimage(int w, int h) {
     while (std::fgets(buf, sizeof buf, pipe)) text += buf;
     const int status = pclose(pipe);
     if (status != 0) throw std::runtime_error("'" + cmd + "' exited with status " + std::to_string(status));
-    const auto med = jsonNumber(text, "median_ms");
-    const auto p90 = jsonNumber(text, "p90_ms");
+    const Json doc = parseSkimageOutput(text, script);
+    const auto med = numberField(doc, "median_ms");
+    const auto p90 = numberField(doc, "p90_ms");
     if (!med || !p90) throw std::runtime_error("unexpected output from " + script + ": " + text);
     row.r.medianMs = *med;
     row.r.p90Ms = *p90;
     row.r.mpixPerS = w * static_cast<double>(h) / (*med * 1000.0);
-    row.r.device = "scikit-image " + jsonString(text, "skimage") + " frangi (python " +
-                   jsonString(text, "python") + ", numpy " + jsonString(text, "numpy") + ")";
+    row.r.device = "scikit-image " + stringField(doc, "skimage") + " frangi (python " +
+                   stringField(doc, "python") + ", numpy " + stringField(doc, "numpy") + ")";
   } catch (const std::exception& e) {
     row.error = e.what();
     failed_ = true;
@@ -584,18 +585,18 @@ void Bench::write() const {
   Json arr = Json::array();
   for (const Row& row : rows_) {
     Json j = row.r.toJson();
-    j.set("case", row.caseId);
-    j.set("scales", static_cast<int>(row.sigmas.size()));
-    j.set("sigmas", sigmaList(row.sigmas));
-    if (row.filterMs >= 0) j.set("filter_median_ms", row.filterMs);
+    j["case"] = row.caseId;
+    j["scales"] = row.sigmas.size();
+    j["sigmas"] = sigmaList(row.sigmas);
+    if (row.filterMs >= 0) j["filter_median_ms"] = row.filterMs;
     if (row.r.backend == "cpu" || row.r.backend == "vulkan" || row.r.backend == "opencl") {
-      j.set("frames_in_flight", inFlight_);
+      j["frames_in_flight"] = inFlight_;
     }
-    if (!row.ok()) j.set("error", row.error);
-    arr.push(std::move(j));
+    if (!row.ok()) j["error"] = row.error;
+    arr.push_back(std::move(j));
   }
   const fs::path jsonPath = out_ / "bench.json";
-  std::ofstream(jsonPath) << arr.dump(2) << "\n";
+  std::ofstream(jsonPath) << strand::io::dumpJson(arr, 2) << "\n";
 
   std::time_t now = std::time(nullptr);
   char date[64];

@@ -15,6 +15,7 @@
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/float_tiff.hpp"
+#include "strand/io/json.hpp"
 #include "strand/segmentation.hpp"
 #include "support/test_support.hpp"
 
@@ -150,18 +151,32 @@ TEST_F(Cli, FallbackOnlyWhenAsked) {
 TEST_F(Cli, InfoAndBenchPrintJson) {
   const CliRun info = run("info --json");
   ASSERT_EQ(info.code, 0) << info.err;
-  EXPECT_NE(info.out.find("\"backends\""), std::string::npos);
-  EXPECT_NE(info.out.find("\"subgroup_size\""), std::string::npos);
+  const io::Json infoJson = io::Json::parse(info.out, nullptr, false);
+  ASSERT_FALSE(infoJson.is_discarded()) << info.out;
+  ASSERT_TRUE(infoJson.contains("backends")) << info.out;
+  ASSERT_TRUE(infoJson.at("backends").is_array()) << info.out;
+  std::size_t devices = 0;
+  for (const io::Json& backend : infoJson.at("backends")) {
+    for (const io::Json& device : backend.at("devices")) {
+      EXPECT_TRUE(device.contains("subgroup_size")) << device.dump();
+      ++devices;
+    }
+  }
+  EXPECT_GE(devices, 1u) << info.out;  // the cpu backend's device at least
   const CliRun b = run("bench frangi --backend cpu --size 96x64 --frames 3 --json");
   ASSERT_EQ(b.code, 0) << b.err;
-  for (const char* field : {"\"stage\"", "\"backend\"", "\"device\"", "\"width\"", "\"height\"", "\"frames\"",
-                            "\"median_ms\"", "\"p90_ms\"", "\"mpix_per_s\""}) {
-    EXPECT_NE(b.out.find(field), std::string::npos) << field << " in " << b.out;
+  const io::Json bench = io::Json::parse(b.out, nullptr, false);
+  ASSERT_FALSE(bench.is_discarded()) << b.out;
+  for (const char* field :
+       {"stage", "backend", "device", "width", "height", "frames", "median_ms", "p90_ms", "mpix_per_s"}) {
+    EXPECT_TRUE(bench.contains(field)) << field << " in " << b.out;
   }
-  EXPECT_NE(b.out.find("\"frames\": 3"), std::string::npos) << b.out;
+  EXPECT_EQ(bench.value("frames", io::Json()), 3) << b.out;
   const CliRun w = run("bench segment --backend cpu --size 96x64 --frames 2 --wall --json");
   ASSERT_EQ(w.code, 0) << w.err;
-  EXPECT_NE(w.out.find("\"timing\": \"wall\""), std::string::npos) << w.out;
+  const io::Json wall = io::Json::parse(w.out, nullptr, false);
+  ASSERT_FALSE(wall.is_discarded()) << w.out;
+  EXPECT_EQ(wall.value("timing", io::Json()), "wall") << w.out;
 }
 
 TEST_F(Cli, DemoWritesItsOutputs) {
@@ -170,4 +185,9 @@ TEST_F(Cli, DemoWritesItsOutputs) {
   for (const char* f : {"input.png", "report.md", "report.json", "cpu_vesselness.tif", "cpu_direction.png"}) {
     EXPECT_TRUE(fs::exists(dir_ / "demo" / f)) << f;
   }
+  std::ifstream reportFile(dir_ / "demo" / "report.json");
+  const io::Json report = io::Json::parse(reportFile, nullptr, false);
+  ASSERT_FALSE(report.is_discarded());
+  ASSERT_TRUE(report.contains("runs") && !report.at("runs").empty());
+  EXPECT_EQ(report.at("runs").at(0).value("backend", io::Json()), "cpu");
 }

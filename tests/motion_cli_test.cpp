@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "strand/eval/synthetic_motion.hpp"
+#include "strand/io/json.hpp"
 #include "strand/motion/affine_motion.hpp"
 #include "strand/motion/label_mask.hpp"
 #include "support/test_support.hpp"
@@ -108,12 +109,6 @@ class MotionCli : public ::testing::Test {
   Eigen::Vector2d tip_, direction_;
 };
 
-double number(const std::string& json, const std::string& key, std::size_t from = 0) {
-  const std::size_t k = json.find("\"" + key + "\"", from);
-  if (k == std::string::npos) return std::nan("");
-  return std::strtod(json.c_str() + json.find_first_of("-0123456789", k + key.size() + 2), nullptr);
-}
-
 }  // namespace
 
 TEST_F(MotionCli, FindsTheNeedleBandInWarpedFrames) {
@@ -132,38 +127,33 @@ TEST_F(MotionCli, FindsTheNeedleBandInWarpedFrames) {
   EXPECT_EQ(hi, 255);
   const double iou = intersectionOverUnion(mask, truth_);
   // The JSON: the fitted affine motion, then the axis.
-  const std::size_t aKey = r.out.find("\"a\"");
-  ASSERT_NE(aKey, std::string::npos) << r.out;
+  const io::Json out = io::Json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(out.is_discarded()) << r.out;
+  ASSERT_TRUE(out.contains("affine") && out.at("affine").contains("a")) << r.out;
+  const io::Json& a = out.at("affine").at("a");
+  ASSERT_TRUE(a.is_array() && a.size() == 6) << r.out;
   AffineMotion fitted;
-  const char* c = r.out.c_str() + r.out.find('[', aKey) + 1;
-  for (double& v : fitted.a) {
-    char* end = nullptr;
-    v = std::strtod(c, &end);
-    c = end + 1;  // past the comma
-  }
+  for (std::size_t i = 0; i < fitted.a.size(); ++i) fitted.a[i] = a.at(i).get<double>();
   double affineError = 0;
   for (const auto& [x, y] : {std::pair{0, 0}, std::pair{127, 0}, std::pair{0, 95}, std::pair{127, 95}})
     affineError = std::max(affineError, (fitted.at(x, y) - tissue_.at(x, y)).norm());
-  const std::size_t axis = r.out.find("\"axis\"");
-  ASSERT_NE(axis, std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"status\": \"ok\"", axis), std::string::npos) << r.out;
-  const std::size_t tip = r.out.find("\"tip\"", axis), dirKey = r.out.find("\"direction\"", axis);
-  ASSERT_NE(tip, std::string::npos) << r.out;
-  ASSERT_NE(dirKey, std::string::npos) << r.out;
-  auto pair = [&](std::size_t key) {
-    const std::size_t open = r.out.find('[', key);
-    return Eigen::Vector2d(std::strtod(r.out.c_str() + open + 1, nullptr),
-                           std::strtod(r.out.c_str() + r.out.find(',', open) + 1, nullptr));
+  ASSERT_TRUE(out.contains("axis")) << r.out;
+  const io::Json& axis = out.at("axis");
+  EXPECT_EQ(axis.value("status", io::Json()), "ok") << r.out;
+  ASSERT_TRUE(axis.contains("tip")) << r.out;
+  ASSERT_TRUE(axis.contains("direction")) << r.out;
+  auto pair = [&](const char* key) {
+    const io::Json& v = axis.at(key);
+    return Eigen::Vector2d(v.at(0).get<double>(), v.at(1).get<double>());
   };
-  const double tipError = (pair(tip) - tip_).norm();
+  const double tipError = (pair("tip") - tip_).norm();
   const double axisError =
-      std::acos(std::min(1.0, pair(dirKey).normalized().dot(direction_))) * 180 / 3.14159265;
+      std::acos(std::min(1.0, pair("direction").normalized().dot(direction_))) * 180 / 3.14159265;
   std::printf("end to end: IoU %.3f, tip error %.2f px, axis error %.2f deg, affine field error %.3f px\n",
               iou, tipError, axisError, affineError);
-  const std::size_t timings = r.out.find("\"timings_ms\"");
-  ASSERT_NE(timings, std::string::npos) << r.out;
-  std::printf("%s\n", r.out.substr(timings, r.out.find('}', timings) - timings + 1).c_str());
-  EXPECT_NEAR(number(r.out, "area", axis), static_cast<double>(mask.count()), 0.5);
+  ASSERT_TRUE(out.contains("timings_ms")) << r.out;
+  std::printf("\"timings_ms\": %s\n", out.at("timings_ms").dump(2).c_str());
+  EXPECT_NEAR(axis.at("area").get<double>(), static_cast<double>(mask.count()), 0.5);
   // Bounds for the whole chain (measured: IoU 0.71, tip 2.1 px, axis 0.2
   // degree, affine 0.05 px; docs/motion-segmentation.md). The flow has soft
   // motion boundaries, so the mask is the band plus about a pixel (IoU ~0.8

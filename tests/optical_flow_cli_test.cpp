@@ -18,6 +18,7 @@
 #include "strand/eval/flow_eval_synthetic.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/flo_io.hpp"
+#include "strand/io/json.hpp"
 #include "strand/optical_flow.hpp"
 #include "support/test_support.hpp"
 
@@ -167,8 +168,14 @@ TEST_F(FlowCli, EvalFlowOnASintelLayoutFolder) {
   cv::imwrite((seq / "gt" / "occlusions" / "frame_0002.png").string(), occ);
   const CliRun r = run("eval-flow --dataset " + path("data") + " --backend cpu --json");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"pair\": \"sintel synthetic\""), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"noc\""), std::string::npos) << r.out;
+  const io::Json report = io::Json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(report.is_discarded()) << r.out;
+  const io::Json& pairs = report.at("pairs");
+  const auto sintel = std::find_if(pairs.begin(), pairs.end(), [](const io::Json& p) {
+    return p.value("pair", io::Json()) == "sintel synthetic";
+  });
+  ASSERT_NE(sintel, pairs.end()) << r.out;
+  EXPECT_TRUE(sintel->at("errors").contains("noc")) << r.out;
   // The table: the yosemite folder is reported as skipped.
   const CliRun t = run("eval-flow --dataset " + path("data") + " --backend cpu");
   ASSERT_EQ(t.code, 0) << t.err;
@@ -179,8 +186,13 @@ TEST_F(FlowCli, EvalFlowOnASintelLayoutFolder) {
 TEST_F(FlowCli, BenchFlowPrintsTheStageFields) {
   const CliRun r = run("bench flow --backend cpu --size 64x48 --frames 2 --warmup 0 --json");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* field : {"\"stage\": \"flow\"", "\"backend\": \"cpu\"", "\"width\": 64", "\"median_ms\"",
-                            "\"p90_ms\"", "\"mpix_per_s\"", "\"timing\": \"device\""}) {
-    EXPECT_NE(r.out.find(field), std::string::npos) << field << " in " << r.out;
+  const io::Json bench = io::Json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(bench.is_discarded()) << r.out;
+  EXPECT_EQ(bench.value("stage", io::Json()), "flow") << r.out;
+  EXPECT_EQ(bench.value("backend", io::Json()), "cpu") << r.out;
+  EXPECT_EQ(bench.value("width", io::Json()), 64) << r.out;
+  EXPECT_EQ(bench.value("timing", io::Json()), "device") << r.out;
+  for (const char* field : {"median_ms", "p90_ms", "mpix_per_s"}) {
+    EXPECT_TRUE(bench.contains(field)) << field << " in " << r.out;
   }
 }

@@ -177,15 +177,13 @@ std::string blurEvalTable(const std::vector<BlurEvalRow>& rows) {
 io::Json blurEvalJson(const std::vector<BlurEvalRow>& rows) {
   io::Json a = io::Json::array();
   for (const auto& r : rows) {
-    io::Json j = io::Json::object();
-    j.set("scene", r.scene)
-        .set("noise", r.noise)
-        .set("region", r.region)
-        .set("method", r.method)
-        .set("mean_error_deg", r.meanErrDeg)
-        .set("p90_error_deg", r.p90ErrDeg)
-        .set("pixels", r.pixels);
-    a.push(std::move(j));
+    a.push_back({{"scene", r.scene},
+                 {"noise", r.noise},
+                 {"region", r.region},
+                 {"method", r.method},
+                 {"mean_error_deg", r.meanErrDeg},
+                 {"p90_error_deg", r.p90ErrDeg},
+                 {"pixels", r.pixels}});
   }
   return a;
 }

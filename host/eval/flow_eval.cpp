@@ -182,51 +182,39 @@ std::string flowEvalTable(const FlowEvalReport& r) {
 }
 
 io::Json flowEvalJson(const FlowEvalReport& r) {
-  io::Json params = io::Json::object();
-  params.set("alpha", r.params.alpha)
-      .set("gamma", r.params.gamma)
-      .set("epsilon", r.params.epsilon)
-      .set("eta", r.params.eta)
-      .set("presmooth", r.params.presmooth)
-      .set("min_level_size", r.params.minLevelSize)
-      .set("levels", r.params.levels)
-      .set("outer", r.params.outerIterations)
-      .set("inner", r.params.innerIterations)
-      .set("sor", r.params.sorIterations)
-      .set("omega", r.params.omega)
-      .set("border", r.params.border == FlowBorder::Mirror ? "mirror" : "clamp");
+  const io::Json params = {{"alpha", io::jsonFloat(r.params.alpha)},
+                           {"gamma", io::jsonFloat(r.params.gamma)},
+                           {"epsilon", io::jsonFloat(r.params.epsilon)},
+                           {"eta", io::jsonFloat(r.params.eta)},
+                           {"presmooth", io::jsonFloat(r.params.presmooth)},
+                           {"min_level_size", r.params.minLevelSize},
+                           {"levels", r.params.levels},
+                           {"outer", r.params.outerIterations},
+                           {"inner", r.params.innerIterations},
+                           {"sor", r.params.sorIterations},
+                           {"omega", io::jsonFloat(r.params.omega)},
+                           {"border", r.params.border == FlowBorder::Mirror ? "mirror" : "clamp"}};
   io::Json pairs = io::Json::array();
   double sumEpe = 0, sumAae = 0;
   for (const auto& p : r.pairs) {
     io::Json regions = io::Json::object();
-    for (const auto& [region, e] : p.regions) {
-      io::Json m = io::Json::object();
-      m.set("epe", e.epe).set("aae_deg", e.aae).set("pixels", static_cast<double>(e.pixels));
-      regions.set(region, m);
-    }
-    io::Json j = io::Json::object();
-    j.set("pair", p.name)
-        .set("width", p.width)
-        .set("height", p.height)
-        .set("seconds", p.seconds)
-        .set("errors", regions);
-    pairs.push(j);
+    for (const auto& [region, e] : p.regions)
+      regions[region] = {{"epe", e.epe}, {"aae_deg", e.aae}, {"pixels", e.pixels}};
+    pairs.push_back({{"pair", p.name},
+                     {"width", p.width},
+                     {"height", p.height},
+                     {"seconds", p.seconds},
+                     {"errors", std::move(regions)}});
     sumEpe += p.regions.front().second.epe;
     sumAae += p.regions.front().second.aae;
   }
-  io::Json overall = io::Json::object();
   const double n = static_cast<double>(r.pairs.size());
-  overall.set("mean_epe", sumEpe / n).set("mean_aae_deg", sumAae / n);
-  io::Json skipped = io::Json::array();
-  for (const auto& s : r.skipped) skipped.push(io::Json::string(s));
-  io::Json out = io::Json::object();
-  out.set("backend", r.backend)
-      .set("device", r.device)
-      .set("params", params)
-      .set("pairs", pairs)
-      .set("overall", overall)
-      .set("skipped", skipped);
-  return out;
+  return {{"backend", r.backend},
+          {"device", r.device},
+          {"params", params},
+          {"pairs", std::move(pairs)},
+          {"overall", {{"mean_epe", sumEpe / n}, {"mean_aae_deg", sumAae / n}}},
+          {"skipped", r.skipped}};
 }
 
 }  // namespace strand::eval

@@ -200,13 +200,11 @@ std::string accuracyTable(const std::vector<AccuracyRow>& rows) {
 io::Json accuracyJson(const std::vector<AccuracyRow>& rows) {
   io::Json a = io::Json::array();
   for (const auto& r : rows) {
-    io::Json j = io::Json::object();
-    j.set("test", r.test)
-        .set("setting", r.setting)
-        .set("metric", r.metric)
-        .set("value", r.value)
-        .set("bound", r.bound);
-    a.push(std::move(j));
+    a.push_back({{"test", r.test},
+                 {"setting", r.setting},
+                 {"metric", r.metric},
+                 {"value", r.value},
+                 {"bound", r.bound}});
   }
   return a;
 }

@@ -22,17 +22,17 @@ std::pair<double, double> medianP90(std::vector<double> v) {
 }
 
 io::Json StageBenchResult::toJson() const {
-  io::Json j = io::Json::object();
-  j.set("stage", stage)
-      .set("backend", backend)
-      .set("device", device)
-      .set("width", width)
-      .set("height", height)
-      .set("frames", frames)
-      .set("median_ms", medianMs)
-      .set("p90_ms", p90Ms)
-      .set("mpix_per_s", mpixPerS)
-      .set("timing", timing);
+  io::Json j;
+  j["stage"] = stage;
+  j["backend"] = backend;
+  j["device"] = device;
+  j["width"] = width;
+  j["height"] = height;
+  j["frames"] = frames;
+  j["median_ms"] = medianMs;
+  j["p90_ms"] = p90Ms;
+  j["mpix_per_s"] = mpixPerS;
+  j["timing"] = timing;
   return j;
 }
 

@@ -1,5 +1,5 @@
 # Images, float TIFF, .flo, JSON, cv::Mat interop: everything that reads or
 # writes files or hands frames between OpenCV and the engine.
 strand_host_library(io
-  PUBLIC strand_engine opencv_core
+  PUBLIC strand_engine opencv_core nlohmann_json::nlohmann_json
   PRIVATE opencv_imgcodecs opencv_imgproc TIFF::TIFF)

@@ -4,6 +4,7 @@
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/stage_bench.hpp"
+#include "strand/io/json.hpp"
 
 namespace strand::cli {
 
@@ -24,7 +25,7 @@ int cmdBench(int argc, char** argv) {
   auto backend = backendFromArgs(args);
   const eval::StageBenchResult r = eval::benchStage(*backend, cfg);
   if (args.flag("json")) {
-    std::printf("%s\n", r.toJson().dump().c_str());
+    std::printf("%s\n", io::dumpJson(r.toJson()).c_str());
   } else {
     std::printf("%s on %s (%s), %dx%d: median %.3f ms, p90 %.3f ms, %.1f Mpix/s (%s time, %d frames)\n",
                 r.stage.c_str(), r.backend.c_str(), r.device.c_str(), r.width, r.height, r.medianMs, r.p90Ms,

@@ -128,9 +128,14 @@ int cmdDemo(int argc, char** argv) {
     }
   }
 
-  io::Json report = io::Json::object();
-  report.set("input", source).set("width", grey.width()).set("height", grey.height());
-  report.set("sigmas", "1.5,2,3").set("polarity", "dark").set("blur_sigma", 1.5).set("blur_mode", "sign");
+  io::Json report;
+  report["input"] = source;
+  report["width"] = grey.width();
+  report["height"] = grey.height();
+  report["sigmas"] = "1.5,2,3";
+  report["polarity"] = "dark";
+  report["blur_sigma"] = 1.5;
+  report["blur_mode"] = "sign";
   io::Json list = io::Json::array();
   std::string md = "# strand demo report\n\nInput: " + source + ", " + std::to_string(grey.width()) + "x" +
                    std::to_string(grey.height()) +
@@ -143,28 +148,26 @@ int cmdDemo(int argc, char** argv) {
                    "max V vs cpu | "
                    "max direction diff (deg) |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& run : runs) {
-    io::Json j = io::Json::object();
-    j.set("backend", run.backend)
-        .set("device", run.device)
-        .set("frangi_ms", run.frangiMs)
-        .set("blur_ms", run.blurMs)
-        .set("latency_median_ms", run.latencyMedian)
-        .set("latency_p90_ms", run.latencyP90)
-        .set("max_dv_rel_vs_cpu", run.maxDvRel)
-        .set("max_direction_diff_deg", run.maxDirDeg);
-    list.push(std::move(j));
+    list.push_back({{"backend", run.backend},
+                    {"device", run.device},
+                    {"frangi_ms", run.frangiMs},
+                    {"blur_ms", run.blurMs},
+                    {"latency_median_ms", run.latencyMedian},
+                    {"latency_p90_ms", run.latencyP90},
+                    {"max_dv_rel_vs_cpu", run.maxDvRel},
+                    {"max_direction_diff_deg", run.maxDirDeg}});
     char row[512];
     std::snprintf(row, sizeof row, "| %s | %s | %.2f | %.2f | %.2f | %.2f | %.2e | %.4f |\n",
                   run.backend.c_str(), run.device.c_str(), run.frangiMs, run.blurMs, run.latencyMedian,
                   run.latencyP90, run.maxDvRel, run.maxDirDeg);
     md += row;
   }
-  report.set("runs", std::move(list));
+  report["runs"] = std::move(list);
   md +=
       "\nFiles: `<backend>_vesselness.tif` (V), `<backend>_direction.tif` (blurred V'), "
       "`<backend>_direction.png` (hue = orientation, brightness = magnitude).\n";
   std::ofstream((outDir / "report.md").string()) << md;
-  std::ofstream((outDir / "report.json").string()) << report.dump(2) << "\n";
+  std::ofstream((outDir / "report.json").string()) << io::dumpJson(report, 2) << "\n";
   std::printf("\n%s\nwritten to %s/\n", md.c_str(), outDir.string().c_str());
   return 0;
 }

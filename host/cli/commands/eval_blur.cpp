@@ -3,6 +3,7 @@
 
 #include "strand/cli/commands.hpp"
 #include "strand/eval/blur_mode_eval.hpp"
+#include "strand/io/json.hpp"
 
 namespace strand::cli {
 
@@ -10,7 +11,7 @@ int cmdEvalBlur(int argc, char** argv) {
   Args args(argc, argv, 2, {}, {"json"});
   const auto rows = eval::evaluateBlurModes();
   if (args.flag("json")) {
-    std::printf("%s\n", eval::blurEvalJson(rows).dump(2).c_str());
+    std::printf("%s\n", io::dumpJson(eval::blurEvalJson(rows), 2).c_str());
   } else {
     std::printf(
         "Mean direction error (degrees) on centre-line pixels, 192x144, line width 1.5 px, "

@@ -4,6 +4,7 @@
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/flow_eval.hpp"
+#include "strand/io/json.hpp"
 
 namespace strand::cli {
 
@@ -19,7 +20,7 @@ int cmdEvalFlow(int argc, char** argv) {
   auto backend = backendFromArgs(args);
   const eval::FlowEvalReport r = eval::evaluateFlowDataset(*backend, *dir, params);
   if (args.flag("json")) {
-    std::printf("%s\n", eval::flowEvalJson(r).dump(2).c_str());
+    std::printf("%s\n", io::dumpJson(eval::flowEvalJson(r), 2).c_str());
   } else {
     std::printf("Brox optical flow on %s (%s), dataset %s\n\n%s", r.backend.c_str(), r.device.c_str(),
                 dir->c_str(), eval::flowEvalTable(r).c_str());

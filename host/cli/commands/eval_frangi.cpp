@@ -3,6 +3,7 @@
 
 #include "strand/cli/commands.hpp"
 #include "strand/eval/frangi_accuracy.hpp"
+#include "strand/io/json.hpp"
 
 namespace strand::cli {
 
@@ -11,7 +12,7 @@ int cmdEvalFrangi(int argc, char** argv) {
   auto backend = backendFromArgs(args);
   const auto rows = eval::frangiAccuracyReport(*backend);
   if (args.flag("json")) {
-    std::printf("%s\n", eval::accuracyJson(rows).dump(2).c_str());
+    std::printf("%s\n", io::dumpJson(eval::accuracyJson(rows), 2).c_str());
   } else {
     std::printf("Frangi accuracy on synthetic Gaussian-profile lines (128x96), %s backend (%s)\n\n%s",
                 toString(backend->kind()), backend->info().name.c_str(), eval::accuracyTable(rows).c_str());

@@ -15,26 +15,25 @@ int cmdInfo(int argc, char** argv) {
     std::string why;
     const auto devs = enumerateDevices(k, &why);
     io::Json b = io::Json::object();
-    b.set("backend", toString(k)).set("available", !devs.empty());
-    if (devs.empty()) b.set("reason", why);
+    b["backend"] = toString(k);
+    b["available"] = !devs.empty();
+    if (devs.empty()) b["reason"] = why;
     text += std::string(toString(k)) + ": " + (devs.empty() ? "unavailable (" + why + ")" : "") + "\n";
     io::Json list = io::Json::array();
     for (const auto& d : devs) {
-      io::Json j = io::Json::object();
-      j.set("index", d.index)
-          .set("name", d.name)
-          .set("type", toString(d.type))
-          .set("driver", d.driver)
-          .set("api", d.api)
-          .set("subgroup_size", static_cast<double>(d.subgroupSize))
-          .set("fp16", d.fp16)
-          .set("fp64", d.fp64)
-          .set("float_atomics", d.floatAtomics)
-          .set("global_memory_mib", static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0))
-          .set("max_workgroup_invocations", static_cast<double>(d.maxWorkgroupInvocations))
-          .set("shared_memory_bytes", static_cast<double>(d.sharedMemoryBytes))
-          .set("compute_units", static_cast<double>(d.computeUnits));
-      list.push(std::move(j));
+      list.push_back({{"index", d.index},
+                      {"name", d.name},
+                      {"type", toString(d.type)},
+                      {"driver", d.driver},
+                      {"api", d.api},
+                      {"subgroup_size", d.subgroupSize},
+                      {"fp16", d.fp16},
+                      {"fp64", d.fp64},
+                      {"float_atomics", d.floatAtomics},
+                      {"global_memory_mib", static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0)},
+                      {"max_workgroup_invocations", d.maxWorkgroupInvocations},
+                      {"shared_memory_bytes", d.sharedMemoryBytes},
+                      {"compute_units", d.computeUnits}});
       char line[512];
       std::snprintf(line, sizeof line,
                     "  #%d %s [%s]\n     driver: %s | api: %s\n     subgroup %u, fp16 %s, fp64 %s, "
@@ -46,13 +45,13 @@ int cmdInfo(int argc, char** argv) {
                     d.maxWorkgroupInvocations);
       text += line;
     }
-    b.set("devices", std::move(list));
-    backends.push(std::move(b));
+    b["devices"] = std::move(list);
+    backends.push_back(std::move(b));
   }
   if (args.flag("json")) {
     io::Json root = io::Json::object();
-    root.set("backends", std::move(backends));
-    std::printf("%s\n", root.dump(2).c_str());
+    root["backends"] = std::move(backends);
+    std::printf("%s\n", io::dumpJson(root, 2).c_str());
   } else {
     std::fputs(text.c_str(), stdout);
   }

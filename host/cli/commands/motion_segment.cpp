@@ -25,10 +25,7 @@ double msSince(Clock::time_point t0) {
 }
 
 io::Json vec(const Eigen::Vector2d& v) {
-  io::Json a = io::Json::array();
-  a.push(io::Json::number(v.x()));
-  a.push(io::Json::number(v.y()));
-  return a;
+  return io::Json::array({v.x(), v.y()});
 }
 
 }  // namespace
@@ -124,40 +121,54 @@ int cmdMotionSegment(int argc, char** argv) {
   const auto& a = affine.motion.a;
   if (args.flag("json")) {
     io::Json j = io::Json::object();
-    j.set("frame1", frame1Path).set("frame2", frame2Path).set("mask", maskPath);
-    j.set("width", frame1.width()).set("height", frame1.height());
-    j.set("backend", toString(backend->kind())).set("device", backend->info().name);
+    j["frame1"] = frame1Path;
+    j["frame2"] = frame2Path;
+    j["mask"] = maskPath;
+    j["width"] = frame1.width();
+    j["height"] = frame1.height();
+    j["backend"] = toString(backend->kind());
+    j["device"] = backend->info().name;
     io::Json aj = io::Json::object();
-    io::Json params = io::Json::array();
-    for (double v : a) params.push(io::Json::number(v));
-    aj.set("a", std::move(params));
-    aj.set("valid_pixels", static_cast<double>(affine.validPixels));
-    aj.set("inlier_fraction", affine.inlierFraction).set("scale_px", affine.scale);
-    aj.set("iterations", affine.iterations()).set("huber_iterations", affine.huberIterations);
-    aj.set("tukey_iterations", affine.tukeyIterations).set("converged", affine.converged);
-    j.set("affine", std::move(aj));
+    aj["a"] = a;
+    aj["valid_pixels"] = affine.validPixels;
+    aj["inlier_fraction"] = affine.inlierFraction;
+    aj["scale_px"] = affine.scale;
+    aj["iterations"] = affine.iterations();
+    aj["huber_iterations"] = affine.huberIterations;
+    aj["tukey_iterations"] = affine.tukeyIterations;
+    aj["converged"] = affine.converged;
+    j["affine"] = std::move(aj);
     io::Json sj = io::Json::object();
-    sj.set("mode", seg.direction ? "directed" : "undirected");
-    if (seg.direction) sj.set("direction", vec(*seg.direction));
-    sj.set("lambda", seg.lambda).set("k", seg.k).set("alpha", seg.alpha);
-    sj.set("temporal_prior", !previous.empty());
-    sj.set("area", static_cast<double>(s.movingPixels)).set("energy", s.energy);
-    j.set("segmentation", std::move(sj));
+    sj["mode"] = seg.direction ? "directed" : "undirected";
+    if (seg.direction) sj["direction"] = vec(*seg.direction);
+    sj["lambda"] = seg.lambda;
+    sj["k"] = seg.k;
+    sj["alpha"] = seg.alpha;
+    sj["temporal_prior"] = !previous.empty();
+    sj["area"] = s.movingPixels;
+    sj["energy"] = s.energy;
+    j["segmentation"] = std::move(sj);
     io::Json xj = io::Json::object();
-    xj.set("status", motion::toString(axis.status)).set("area", static_cast<double>(axis.area));
-    if (axis.status != motion::AxisStatus::Empty) xj.set("centroid", vec(axis.centroid));
+    xj["status"] = motion::toString(axis.status);
+    xj["area"] = axis.area;
+    if (axis.status != motion::AxisStatus::Empty) xj["centroid"] = vec(axis.centroid);
     if (axis.status == motion::AxisStatus::Ok || axis.status == motion::AxisStatus::NoTip) {
-      xj.set("direction", vec(axis.direction)).set("oriented", axis.oriented);
-      xj.set("major_std_px", axis.majorStd).set("minor_std_px", axis.minorStd);
+      xj["direction"] = vec(axis.direction);
+      xj["oriented"] = axis.oriented;
+      xj["major_std_px"] = axis.majorStd;
+      xj["minor_std_px"] = axis.minorStd;
     }
-    if (axis.valid()) xj.set("tip", vec(axis.tip));
-    xj.set("reference", seg.direction ? "direction" : "mean residual flow");
-    j.set("axis", std::move(xj));
+    if (axis.valid()) xj["tip"] = vec(axis.tip);
+    xj["reference"] = seg.direction ? "direction" : "mean residual flow";
+    j["axis"] = std::move(xj);
     io::Json tj = io::Json::object();
-    tj.set("flow", flowMs).set("affine", affineMs).set("segmentation", segMs).set("axis", axisMs);
-    tj.set("total", flowMs + affineMs + segMs + axisMs);
-    j.set("timings_ms", std::move(tj));
-    std::printf("%s\n", j.dump(2).c_str());
+    tj["flow"] = flowMs;
+    tj["affine"] = affineMs;
+    tj["segmentation"] = segMs;
+    tj["axis"] = axisMs;
+    tj["total"] = flowMs + affineMs + segMs + axisMs;
+    j["timings_ms"] = std::move(tj);
+    std::printf("%s\n", io::dumpJson(j, 2).c_str());
     return 0;
   }
   std::printf(

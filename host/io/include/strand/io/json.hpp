@@ -1,37 +1,29 @@
-// Minimal JSON output (objects, arrays, strings, numbers, booleans) for the
-// machine-readable command outputs. Keys keep insertion order.
+// The project's one JSON entry point, for writing and reading: nlohmann-json.
+// strand::io::Json is nlohmann::ordered_json rather than nlohmann::json so
+// that an object keeps its keys in insertion order: the command outputs and
+// bench files list their fields in the order the code sets them (stage,
+// backend, device, ...), which a sorted std::map would scramble.
+//
+// Doubles are written in their shortest form that reads back to the same
+// double. NaN and infinities have no JSON spelling and are written as null.
 #pragma once
 
 #include <string>
-#include <utility>
-#include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace strand::io {
 
-class Json {
- public:
-  static Json object();
-  static Json array();
-  static Json string(const std::string& s);
-  static Json number(double v);
-  static Json boolean(bool b);
-  Json& set(const std::string& key, Json value);
-  Json& set(const std::string& key, const std::string& value) { return set(key, string(value)); }
-  Json& set(const std::string& key, const char* value) { return set(key, string(value)); }
-  Json& set(const std::string& key, double value) { return set(key, number(value)); }
-  Json& set(const std::string& key, int value) { return set(key, number(value)); }
-  Json& set(const std::string& key, bool value) { return set(key, boolean(value)); }
-  Json& push(Json value);
-  std::string dump(int indent = -1) const;
+using Json = nlohmann::ordered_json;
 
- private:
-  enum class Kind { Object, Array, Raw };
-  Kind kind_ = Kind::Raw;
-  std::string raw_;
-  std::vector<std::pair<std::string, Json>> items_;
-  void write(std::string& out, int indent, int depth) const;
-};
+// j.dump(indent) for the project's outputs, except that bytes in strings that
+// are not UTF-8 (a Linux file name is any bytes) are written as U+FFFD:
+// Json::dump would throw there, failing the whole command after its work.
+std::string dumpJson(const Json& j, int indent = -1);
 
-std::string jsonEscape(const std::string& s);
+// A float widened to the double with the float's shortest decimal spelling
+// (0.08f -> 0.08, not 0.07999999821186066): a plain float-to-double
+// conversion would print digits the float never had.
+double jsonFloat(float v);
 
 }  // namespace strand::io
