@@ -22,6 +22,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
 # Boost.Graph (header-only): the exact min-cut of the motion segmentation.
 find_package(Boost 1.74 REQUIRED)
+# CLI11 (header-only): the option parsing and --help of strand and bench/.
+find_package(CLI11 REQUIRED)
 
 # Warnings are errors for Strand's own targets.
 add_library(strand_warnings INTERFACE)

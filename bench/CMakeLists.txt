@@ -8,7 +8,8 @@ target_include_directories(strand_bench_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(strand_bench_baseline PUBLIC strand_engine opencv_core PRIVATE strand_warnings opencv_imgproc)
 
 add_executable(strand_bench ${CMAKE_CURRENT_SOURCE_DIR}/strand_bench.cpp)
-target_link_libraries(strand_bench PRIVATE strand_bench_baseline strand_cli strand_eval strand_io strand_warnings)
+target_link_libraries(strand_bench PRIVATE strand_bench_baseline strand_cli strand_eval strand_io CLI11::CLI11
+                                           strand_warnings)
 # Where bench/skimage_frangi.py lives.
 target_compile_definitions(strand_bench PRIVATE STRAND_BENCH_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
@@ -21,7 +22,8 @@ set_target_properties(strand_bench strand_microbench PROPERTIES RUNTIME_OUTPUT_D
 # The stereo device stages (remap, project, deproject, reproject) on every
 # backend next to cv::remap, cv::projectPoints and cv::reprojectImageTo3D.
 add_executable(strand_stereo_bench ${CMAKE_CURRENT_SOURCE_DIR}/stereo_bench.cpp)
-target_link_libraries(strand_stereo_bench PRIVATE strand_cli strand_eval strand_geometry strand_io opencv_calib3d opencv_imgproc strand_warnings)
+target_link_libraries(strand_stereo_bench PRIVATE strand_cli strand_eval strand_geometry strand_io opencv_calib3d opencv_imgproc
+                                                  CLI11::CLI11 strand_warnings)
 set_target_properties(strand_stereo_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # strand_flow_bench: the Brox flow stage on every backend next to OpenCV's
@@ -29,5 +31,6 @@ set_target_properties(strand_stereo_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 # pairs (docs/optical-flow.md).
 find_package(OpenCV REQUIRED COMPONENTS optflow video)
 add_executable(strand_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/flow_bench.cpp)
-target_link_libraries(strand_flow_bench PRIVATE strand_cli strand_eval strand_io opencv_imgproc opencv_optflow opencv_video strand_warnings)
+target_link_libraries(strand_flow_bench PRIVATE strand_cli strand_eval strand_io opencv_imgproc opencv_optflow opencv_video
+                                                CLI11::CLI11 strand_warnings)
 set_target_properties(strand_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -25,7 +25,7 @@
 #include <string>
 #include <vector>
 
-#include "strand/cli/args.hpp"
+#include "strand/cli/app.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/flow_eval.hpp"
@@ -232,17 +232,30 @@ Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, 
 
 int main(int argc, char** argv) {
   try {
-    strand::cli::Args args(argc, argv, 1,
-                           {"dataset", "sizes", "methods", "frames", "warmup", "json", "markdown"}, {});
-    const auto dataset = args.value("dataset");
-    require(dataset.has_value(), ErrorCode::InvalidArgument, "strand_flow_bench",
-            "--dataset DIR is required (e.g. ../shared/data/flow)");
-    const int frames = args.integer("frames", 3), warmup = args.integer("warmup", 1);
+    namespace cli = strand::cli;
+    CLI::App app("The Brox flow stage on every backend next to OpenCV's DeepFlow and DIS on the Sintel pairs",
+                 "strand_flow_bench");
+    app.formatter(cli::helpFormatter());
+    app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    std::string dataset, methodsText = "cpu,vulkan,opencl,deepflow,dis", sizesText = "640x480,1024x436";
+    int frames = 3, warmup = 1;
+    std::optional<std::string> jsonOut, markdownOut;
+    cli::addText(app, "--dataset", dataset, "the flow data (e.g. ../shared/data/flow)")
+        ->type_name("DIR")
+        ->required();
+    cli::addText(app, "--sizes", sizesText, "frame sizes (the pairs are resampled)")->type_name("WxH,...");
+    cli::addText(app, "--methods", methodsText, "strand backends and OpenCV methods")->type_name("M,...");
+    cli::addInt(app, "--frames", frames, "timed runs per pair")->type_name("N");
+    cli::addInt(app, "--warmup", warmup, "untimed runs first")->type_name("N");
+    cli::addText(app, "--json", jsonOut, "also write the rows as JSON")->type_name("OUT.json");
+    cli::addText(app, "--markdown", markdownOut, "also write the table")->type_name("OUT.md");
+    if (const auto code = cli::parseProgram(app, argc, argv)) return *code;
+
     require(frames >= 1 && warmup >= 0, ErrorCode::InvalidArgument, "strand_flow_bench",
             "bad --frames/--warmup");
-    const auto methods = split(args.value("methods", "cpu,vulkan,opencl,deepflow,dis"));
-    const auto sizes = split(args.value("sizes", "640x480,1024x436"));
-    const std::vector<Pair> native = loadSintel(*dataset);
+    const auto methods = split(methodsText);
+    const auto sizes = split(sizesText);
+    const std::vector<Pair> native = loadSintel(dataset);
 
     std::vector<Row> rows;
     for (const auto& size : sizes) {
@@ -312,13 +325,13 @@ int main(int argc, char** argv) {
         .set("warmup", warmup)
         .set("rows", jrows);
     std::printf("%s", md.c_str());
-    if (auto j = args.value("json")) {
+    if (const auto& j = jsonOut) {
       std::FILE* f = std::fopen(j->c_str(), "w");
       require(f != nullptr, ErrorCode::Io, *j, "cannot write");
       std::fprintf(f, "%s\n", out.dump(2).c_str());
       std::fclose(f);
     }
-    if (auto m = args.value("markdown")) {
+    if (const auto& m = markdownOut) {
       std::FILE* f = std::fopen(m->c_str(), "w");
       require(f != nullptr, ErrorCode::Io, *m, "cannot write");
       std::fputs(md.c_str(), f);

@@ -32,7 +32,7 @@
 #include <thread>
 #include <vector>
 
-#include "strand/cli/args.hpp"
+#include "strand/cli/app.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
@@ -373,19 +373,34 @@ class StereoBench {
 
 int main(int argc, char** argv) {
   try {
-    strand::cli::Args args(argc, argv, 1, {"out", "sizes", "points", "frames", "backends"}, {});
+    namespace cli = strand::cli;
+    CLI::App app(
+        "The stereo device stages (remap, reproject, project, deproject) on every backend next to "
+        "OpenCV; writes DIR/stereo_bench.json and DIR/stereo_bench.md",
+        "strand_stereo_bench");
+    app.formatter(cli::helpFormatter());
+    app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    std::string out = "stereo-bench", sizesText = "640x480,1920x1080", pointsText = "4096,65536",
+                backendsText;
+    int frames = 0;
+    cli::addText(app, "--out", out, "output directory")->type_name("DIR");
+    cli::addText(app, "--sizes", sizesText, "image sizes of remap and reproject")->type_name("WxH,...");
+    cli::addText(app, "--points", pointsText, "curve samples of project and deproject")->type_name("N,...");
+    cli::addInt(app, "--frames", frames, "timed frames per run (0: per backend)")->type_name("N");
+    cli::addText(app, "--backends", backendsText, "the backends to run (default: all available)")
+        ->type_name("cpu,vulkan,opencl");
+    if (const auto code = cli::parseProgram(app, argc, argv)) return *code;
+
     std::vector<std::pair<int, int>> sizes;
-    for (const auto& s : splitComma(args.value("sizes", "640x480,1920x1080"))) {
-      sizes.push_back(strand::cli::parseSize(s));
+    for (const auto& s : splitComma(sizesText)) {
+      sizes.push_back(cli::parseSize(s));
     }
     std::vector<int> points;
-    for (const auto& s : splitComma(args.value("points", "4096,65536"))) {
-      points.push_back(strand::cli::parseInt(s, "--points"));
+    for (const auto& s : splitComma(pointsText)) {
+      points.push_back(cli::parseInt(s, "--points"));
       strand::require(points.back() > 0, strand::ErrorCode::InvalidArgument, "--points", "must be positive");
     }
-    const int frames = args.integer("frames", 0);
-    StereoBench bench(args.value("out", "stereo-bench"), sizes, points, frames,
-                      splitComma(args.value("backends", "")));
+    StereoBench bench(out, sizes, points, frames, splitComma(backendsText));
     return bench.run();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strand_stereo_bench: %s\n", e.what());

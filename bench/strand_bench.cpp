@@ -35,7 +35,7 @@
 #include <opencv2/core/version.hpp>
 
 #include "opencv_baseline.hpp"
-#include "strand/cli/args.hpp"
+#include "strand/cli/app.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
@@ -648,27 +648,39 @@ int Bench::run() {
 
 int main(int argc, char** argv) {
   try {
-    strand::cli::Args args(argc, argv, 1, {"out", "sizes", "frames", "backends", "in-flight"},
-                           {"no-skimage", "help"});
-    if (args.flag("help") || !args.positional().empty()) {
-      std::printf(
-          "usage: strand_bench [--out DIR] [--sizes 640x480,1920x1080] [--frames N]\n"
-          "                    [--backends cpu,vulkan,opencl] [--no-skimage] [--in-flight 1|2]\n");
-      return args.flag("help") ? 0 : 2;
-    }
+    namespace cli = strand::cli;
+    CLI::App app(
+        "The benchmark suite: Frangi, blur and segment on every backend next to the OpenCV and "
+        "scikit-image baselines; writes DIR/bench.json and DIR/bench.md",
+        "strand_bench");
+    app.formatter(cli::helpFormatter());
+    app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+    std::string out = "out/bench", sizesText = "640x480,1920x1080";
+    std::optional<int> frames;
+    std::optional<std::string> backendsText;
+    bool noSkimage = false;
+    int inFlight = 1;
+    cli::addText(app, "--out", out, "output directory")->type_name("DIR");
+    cli::addText(app, "--sizes", sizesText, "frame sizes")->type_name("WxH,...");
+    cli::addInt(app, "--frames", frames, "timed frames per run (default: per backend)")->type_name("N");
+    cli::addText(app, "--backends", backendsText, "the backends to run (default: all available)")
+        ->type_name("cpu,vulkan,opencl");
+    app.add_flag("--no-skimage", noSkimage, "skip the scikit-image baseline");
+    cli::addInt(app, "--in-flight", inFlight, "1: frames one at a time; 2: as strand bench")
+        ->type_name("1|2");
+    if (const auto code = cli::parseProgram(app, argc, argv)) return *code;
+
     std::vector<std::pair<int, int>> sizes;
-    for (const auto& s : splitComma(args.value("sizes", "640x480,1920x1080"))) {
-      sizes.push_back(strand::cli::parseSize(s));
+    for (const auto& s : splitComma(sizesText)) {
+      sizes.push_back(cli::parseSize(s));
     }
-    const int frames = args.integer("frames", 0);  // 0: per-backend defaults
-    strand::require(!args.value("frames") || frames >= 1, strand::ErrorCode::InvalidArgument, "--frames",
+    strand::require(!frames || *frames >= 1, strand::ErrorCode::InvalidArgument, "--frames",
                     "must be at least 1");
     std::vector<std::string> backends;
-    if (auto b = args.value("backends")) backends = splitComma(*b);
-    const int inFlight = args.integer("in-flight", 1);
+    if (backendsText) backends = splitComma(*backendsText);
     strand::require(inFlight == 1 || inFlight == 2, strand::ErrorCode::InvalidArgument, "--in-flight",
                     "must be 1 (frames one at a time) or 2 (as strand bench)");
-    Bench bench(args.value("out", "out/bench"), sizes, frames, backends, !args.flag("no-skimage"), inFlight);
+    Bench bench(out, sizes, frames.value_or(0), backends, !noSkimage, inFlight);
     return bench.run();
   } catch (const strand::Error& e) {
     std::fprintf(stderr, "strand_bench: %s\n", e.what());

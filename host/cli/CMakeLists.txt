@@ -1,11 +1,12 @@
-# The `strand` command line: one file per command under commands/. A library
-# so that the tests drive the same code as the command line.
+# The `strand` command line: one file per command under commands/, options
+# parsed with CLI11. A library so that the tests drive the same code as the
+# command line; the bench programs use its CLI11 glue (strand/cli/app.hpp).
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
-add_library(strand_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/args.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli.cpp
+add_library(strand_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/app.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli.cpp
                               ${CMAKE_CURRENT_SOURCE_DIR}/options.cpp ${command_sources})
 target_include_directories(strand_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(strand_cli
-  PUBLIC strand_engine
+  PUBLIC strand_engine CLI11::CLI11
   PRIVATE strand_warnings strand_io strand_geometry strand_motion strand_tracking strand_eval
           opencv_imgcodecs opencv_imgproc)
 

@@ -1,63 +1,111 @@
+// The option groups several commands share, defined once.
 #include <cstdio>
 
 #include "strand/cli/commands.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand::cli {
+namespace {
 
-const std::set<std::string> kBackendOptions{"backend", "device"};
-const std::set<std::string> kFrangiOptions{"sigma", "sigmas", "beta", "c", "blur", "blur-mode", "channel"};
-const std::set<std::string> kFrangiFlags{"bright", "dark", "fallback"};
-
-std::set<std::string> merge(std::initializer_list<std::set<std::string>> sets) {
-  std::set<std::string> out;
-  for (const auto& s : sets) out.insert(s.begin(), s.end());
-  return out;
+const ParamDoc& stageParam(const std::string& stage, const std::string& name) {
+  for (const ParamDoc& p : findStage(stage).params) {
+    if (p.name == name) return p;
+  }
+  throw Error(ErrorCode::Internal, stage, "the stage registry documents no parameter '" + name + "'");
 }
 
-std::unique_ptr<Backend> backendFromArgs(const Args& args) {
-  DeviceRequest req;
-  req.backend = args.value("backend", "auto");
-  req.device = args.value("device", "");
-  req.allowFallback = args.flag("fallback");
-  auto be = createBackend(req);
-  if (req.backend != "auto" && req.backend != toString(be->kind())) {
+// The option's help and default are the stage parameter's, so --help and
+// `strand info` print the same documentation.
+CLI::Option* documented(CLI::Option* opt, const std::string& stage, const std::string& param,
+                        const std::string& more = "") {
+  const ParamDoc& doc = stageParam(stage, param);
+  return opt->description(doc.help + more)->default_str(doc.defaultValue);
+}
+
+}  // namespace
+
+void addBackendOptions(CLI::App& app, DeviceRequest& request) {
+  const std::string group = "Backend";
+  addText(app, "--backend", request.backend,
+          "cpu, vulkan, opencl, or auto: a discrete GPU, then an integrated one, then cpu")
+      ->type_name("NAME")
+      ->group(group);
+  addText(app, "--device", request.device,
+          "a substring of the device name, or #N for device N (strand info lists them); default: the first")
+      ->type_name("NAME|#INDEX")
+      ->group(group);
+  app.add_flag("--fallback", request.allowFallback,
+               "use the cpu backend when the requested one is unavailable")
+      ->group(group);
+}
+
+std::unique_ptr<Backend> openBackend(const DeviceRequest& request) {
+  auto be = createBackend(request);
+  if (request.backend != "auto" && request.backend != toString(be->kind())) {
     std::fprintf(stderr, "strand: note: %s unavailable, fell back to cpu (--fallback)\n",
-                 req.backend.c_str());
+                 request.backend.c_str());
   }
   return be;
 }
 
-FrangiParams frangiFromArgs(const Args& args) {
+void addFrangiOptions(CLI::App& app, FrangiOptions& options) {
+  const std::string group = "Frangi (stage frangi)";
+  addFloat(app, "--sigma", options.sigma, "one Gaussian scale in pixels: the same as --sigmas S")
+      ->type_name("S")
+      ->group(group);
+  documented(addText(app, "--sigmas", options.sigmas, ""), "frangi", "sigmas")
+      ->type_name("a,b,...")
+      ->group(group);
+  documented(addFloat(app, "--beta", options.beta, ""), "frangi", "beta")->type_name("B")->group(group);
+  documented(addText(app, "--c", options.c, ""), "frangi", "c")->type_name("C|auto")->group(group);
+  const ParamDoc& polarity = stageParam("frangi", "polarity");
+  app.add_flag("--bright", options.bright,
+               "polarity: " + polarity.help + " (default: " + polarity.defaultValue + ")")
+      ->group(group);
+  app.add_flag("--dark", options.dark, "the dark polarity (see --bright)")->group(group);
+}
+
+FrangiParams FrangiOptions::params() const {
   FrangiParams p;
-  require(!(args.value("sigma") && args.value("sigmas")), ErrorCode::InvalidArgument, "frangi",
+  require(!(sigma && sigmas), ErrorCode::InvalidArgument, "frangi",
           "give either --sigma or --sigmas, not both");
-  if (auto s = args.value("sigma")) p.sigmas = {parseFloat(*s, "--sigma")};
-  if (auto s = args.value("sigmas")) p.sigmas = parseFloatList(*s, "--sigmas");
-  p.beta = args.number("beta", p.beta);
-  if (auto c = args.value("c")) {
+  if (sigma) p.sigmas = {*sigma};
+  if (sigmas) p.sigmas = parseFloatList(*sigmas, "--sigmas");
+  p.beta = beta;
+  if (c) {
     if (*c == "auto") {
       p.cAuto = true;
     } else {
       p.c = parseFloat(*c, "--c");
     }
   }
-  require(!(args.flag("bright") && args.flag("dark")), ErrorCode::InvalidArgument, "frangi",
+  require(!(bright && dark), ErrorCode::InvalidArgument, "frangi",
           "give either --bright or --dark, not both");
-  if (args.flag("dark")) p.polarity = Polarity::Dark;
+  if (dark) p.polarity = Polarity::Dark;
   p.validate();
   return p;
 }
 
-std::optional<BlurParams> blurFromArgs(const Args& args) {
-  const auto mode = args.value("blur-mode");
-  if (!args.value("blur")) {
+void addBlurOptions(CLI::App& app, BlurOptions& options) {
+  const std::string group = "Directional blur (stage directional_blur)";
+  addFloat(app, "--blur", options.sigma,
+           "blur the direction field (off unless given): " + stageParam("directional_blur", "sigma").help)
+      ->type_name("SIGMA")
+      ->group(group);
+  documented(addText(app, "--blur-mode", options.mode, ""), "directional_blur", "mode", " (needs --blur)")
+      ->type_name("sign|tensor")
+      ->group(group);
+}
+
+std::optional<BlurParams> BlurOptions::params() const {
+  if (!sigma) {
     require(!mode, ErrorCode::InvalidArgument, "--blur-mode", "needs --blur SIGMA");
     return std::nullopt;
   }
   BlurParams b;
-  b.sigma = args.number("blur", b.sigma);
+  b.sigma = *sigma;
   if (mode) {
     require(*mode == "sign" || *mode == "tensor", ErrorCode::InvalidArgument, "--blur-mode",
             "expected sign or tensor, got '" + *mode + "'");
@@ -65,6 +113,42 @@ std::optional<BlurParams> blurFromArgs(const Args& args) {
   }
   b.validate();
   return b;
+}
+
+void addFlowOptions(CLI::App& app, FlowOptions& options) {
+  const std::string group = "Optical flow (stage optical_flow)";
+  FlowParams& p = options.values;
+  // Each option is named after its registry parameter.
+  const auto param = [&](CLI::Option* opt, const char* type) {
+    documented(opt, "optical_flow", opt->get_name().substr(2))->type_name(type)->group(group);
+  };
+  param(addFloat(app, "--alpha", p.alpha, ""), "A");
+  param(addFloat(app, "--gamma", p.gamma, ""), "G");
+  param(addFloat(app, "--scale", p.eta, ""), "ETA");
+  param(addInt(app, "--levels", p.levels, ""), "N");
+  param(addInt(app, "--min-size", p.minLevelSize, ""), "N");
+  param(addInt(app, "--outer", p.outerIterations, ""), "N");
+  param(addInt(app, "--inner", p.innerIterations, ""), "N");
+  param(addInt(app, "--solver", p.sorIterations, ""), "N");
+  param(addFloat(app, "--omega", p.omega, ""), "W");
+  param(addFloat(app, "--presmooth", p.presmooth, ""), "S");
+  param(addText(app, "--border", options.border, ""), "clamp|mirror");
+}
+
+FlowParams FlowOptions::params() const {
+  FlowParams p = values;
+  if (border) {
+    require(*border == "clamp" || *border == "mirror", ErrorCode::InvalidArgument, "--border",
+            "expected clamp or mirror, got '" + *border + "'");
+    p.border = *border == "clamp" ? FlowBorder::Clamp : FlowBorder::Mirror;
+  }
+  p.validate();
+  return p;
+}
+
+void addChannelOption(CLI::App& app, int& channel) {
+  addInt(app, "--channel", channel, "of a colour input: -1 luma (ITU-R BT.601), or 0, 1, 2 for B, G, R")
+      ->type_name("C");
 }
 
 }  // namespace strand::cli

@@ -10,17 +10,12 @@
 #include "strand/error.hpp"
 #include "strand/geometry/mirror_calibration.hpp"
 #include "strand/geometry/rig_io.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand::cli {
 namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-std::string required(const Args& args, const std::string& name) {
-  auto v = args.value(name);
-  require(v.has_value(), ErrorCode::InvalidArgument, "--" + name, "option is required");
-  return *v;
-}
 
 cv::Rect parseRect(const std::string& text, const std::string& what) {
   const auto v = parseFloatList(text, what);
@@ -30,26 +25,31 @@ cv::Rect parseRect(const std::string& text, const std::string& what) {
   return {int(v[0]), int(v[1]), int(v[2]), int(v[3])};
 }
 
-}  // namespace
+// The start of the refinement without --nominal-distance is estimated;
+// these are the angles a given distance comes with by default.
+constexpr float kNominalTheta = 0.0f, kNominalPhi = 45.0f;
 
-int cmdCalibrateMirror(int argc, char** argv) {
-  Args args(
-      argc, argv, 2,
-      {"image", "camera", "grid", "spacing", "pattern", "nominal-distance", "nominal-theta", "nominal-phi",
-       "out", "direct-region", "mirror-region", "mirror-side", "solver", "step-scale", "max-iterations"},
-      {"fixed-pose"});
-  require(args.positional().empty(), ErrorCode::InvalidArgument, "calibrate-mirror",
-          "unexpected argument '" + (args.positional().empty() ? std::string() : args.positional()[0]) + "'");
+struct CalibrateMirrorArgs {
+  std::string image, camera, grid, out, pattern = "circles", mirrorSide = "right", solver = "lm";
+  float spacing = 0;
+  std::optional<std::string> directRegion, mirrorRegion;
+  float stepScale = 1.0f;
+  int maxIterations = geometry::MirrorCalibrationOptions{}.maxIterations;
+  bool fixedPose = false;
+  std::optional<float> nominalDistance, nominalTheta, nominalPhi;
+};
+
+int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   geometry::PatternSpec pattern;
-  pattern.kind = geometry::parsePatternKind(args.value("pattern", "circles"));
-  pattern.grid = geometry::parseGrid(required(args, "grid"), "--grid");
-  pattern.spacing = parseFloat(required(args, "spacing"), "--spacing");
+  pattern.kind = geometry::parsePatternKind(args.pattern);
+  pattern.grid = geometry::parseGrid(args.grid, "--grid");
+  pattern.spacing = args.spacing;
   require(pattern.spacing > 0, ErrorCode::InvalidArgument, "--spacing", "must be > 0");
   geometry::validatePattern(pattern);
-  const std::string out = required(args, "out");
-  const geometry::Intrinsics camera = geometry::readCamera(required(args, "camera"));
+  const std::string out = args.out;
+  const geometry::Intrinsics camera = geometry::readCamera(args.camera);
 
-  const std::string imagePath = required(args, "image");
+  const std::string imagePath = args.image;
   require(std::filesystem::exists(imagePath), ErrorCode::Io, imagePath, "no such file");
   const cv::Mat frame = cv::imread(imagePath, cv::IMREAD_GRAYSCALE);
   require(!frame.empty(), ErrorCode::Io, imagePath, "cannot read image (unknown format or corrupt file)");
@@ -58,12 +58,12 @@ int cmdCalibrateMirror(int argc, char** argv) {
               " but the camera was calibrated at " + std::to_string(camera.width) + "x" +
               std::to_string(camera.height));
 
-  const std::string side = args.value("mirror-side", "right");
+  const std::string side = args.mirrorSide;
   require(side == "right" || side == "left", ErrorCode::InvalidArgument, "--mirror-side",
           "expected right or left");
   geometry::ViewRegions regions = geometry::defaultRegions(frame.size(), side == "right");
-  if (auto r = args.value("direct-region")) regions.direct = parseRect(*r, "--direct-region");
-  if (auto r = args.value("mirror-region")) regions.mirror = parseRect(*r, "--mirror-region");
+  if (args.directRegion) regions.direct = parseRect(*args.directRegion, "--direct-region");
+  if (args.mirrorRegion) regions.mirror = parseRect(*args.mirrorRegion, "--mirror-region");
   const geometry::SplitFrame split = geometry::splitCatadioptric(frame, regions);
 
   std::vector<Eigen::Vector2d> direct, mirrored;
@@ -76,23 +76,23 @@ int cmdCalibrateMirror(int argc, char** argv) {
   for (auto& p : mirrored) p = geometry::mirrorToFrame(split, p);
 
   geometry::MirrorCalibrationOptions options;
-  const std::string solver = args.value("solver", "lm");
+  const std::string solver = args.solver;
   require(solver == "lm" || solver == "gn", ErrorCode::InvalidArgument, "--solver", "expected lm or gn");
   options.solver =
       solver == "lm" ? geometry::MirrorSolver::LevenbergMarquardt : geometry::MirrorSolver::GaussNewton;
-  options.stepScale = args.number("step-scale", 1.0f);
-  options.maxIterations = args.integer("max-iterations", options.maxIterations);
-  options.refinePose = !args.flag("fixed-pose");
+  options.stepScale = args.stepScale;
+  options.maxIterations = args.maxIterations;
+  options.refinePose = !args.fixedPose;
   std::optional<geometry::MirrorParams> nominal;
-  if (auto d = args.value("nominal-distance")) {
+  if (args.nominalDistance) {
     geometry::MirrorParams x;
-    x.r = parseFloat(*d, "--nominal-distance") * 1000.0;  // metres -> mm, the pattern's unit
+    x.r = *args.nominalDistance * 1000.0;  // metres -> mm, the pattern's unit
     require(x.r > 0, ErrorCode::InvalidArgument, "--nominal-distance", "must be > 0");
-    x.theta = args.number("nominal-theta", 0.0f) * kDeg;
-    x.phi = args.number("nominal-phi", 45.0f) * kDeg;
+    x.theta = args.nominalTheta.value_or(kNominalTheta) * kDeg;
+    x.phi = args.nominalPhi.value_or(kNominalPhi) * kDeg;
     nominal = x;
   } else {
-    require(!args.value("nominal-theta") && !args.value("nominal-phi"), ErrorCode::InvalidArgument,
+    require(!args.nominalTheta && !args.nominalPhi, ErrorCode::InvalidArgument,
             "--nominal-theta/--nominal-phi", "need --nominal-distance (without it the start is estimated)");
   }
 
@@ -122,6 +122,55 @@ int cmdCalibrateMirror(int argc, char** argv) {
   geometry::writeMirror(out, file);
   std::printf("wrote %s\n", out.c_str());
   return 0;
+}
+
+}  // namespace
+
+Command addCalibrateMirror(CLI::App& strand) {
+  CLI::App* app = strand.add_subcommand(
+      "calibrate-mirror", "a planar mirror from one frame showing a pattern directly and in the mirror");
+  auto args = std::make_shared<CalibrateMirrorArgs>();
+  addText(*app, "--image", args->image, "the frame (its size must be the camera's)")
+      ->type_name("IMG")
+      ->required();
+  addText(*app, "--camera", args->camera, "the camera's intrinsics (FileStorage YAML)")
+      ->type_name("cam.yml")
+      ->required();
+  addText(*app, "--grid", args->grid, "pattern points per row x rows")->type_name("WxH")->required();
+  addFloat(*app, "--spacing", args->spacing, "pattern pitch in mm")
+      ->type_name("MM")
+      ->default_str("")
+      ->required();
+  addText(*app, "--out", args->out, "where the mirror is written (FileStorage YAML)")
+      ->type_name("mirror.yml")
+      ->required();
+  addText(*app, "--pattern", args->pattern, "circles or chessboard")->type_name("KIND");
+  addText(*app, "--mirror-side", args->mirrorSide, "which half of the frame shows the mirror: right or left")
+      ->type_name("SIDE");
+  addText(*app, "--direct-region", args->directRegion,
+          "the direct view's rectangle (default: by --mirror-side)")
+      ->type_name("x,y,w,h");
+  addText(*app, "--mirror-region", args->mirrorRegion,
+          "the mirror view's rectangle (default: by --mirror-side)")
+      ->type_name("x,y,w,h");
+  addText(*app, "--solver", args->solver, "lm (Levenberg-Marquardt) or gn (Gauss-Newton)")
+      ->type_name("lm|gn");
+  addFloat(*app, "--step-scale", args->stepScale, "Gauss-Newton step scale lambda, in (0, 1]")
+      ->type_name("L");
+  addInt(*app, "--max-iterations", args->maxIterations, "iteration limit")->type_name("N");
+  app->add_flag("--fixed-pose", args->fixedPose,
+                "keep the pattern pose of the direct view, refine the mirror only");
+  addFloat(*app, "--nominal-distance", args->nominalDistance,
+           "start from a mirror this far away in metres (default: a closed-form start)")
+      ->type_name("M");
+  addFloat(*app, "--nominal-theta", args->nominalTheta,
+           "start angle theta in degrees (needs --nominal-distance)")
+      ->type_name("DEG")
+      ->default_str(paramText(kNominalTheta));
+  addFloat(*app, "--nominal-phi", args->nominalPhi, "start angle phi in degrees (needs --nominal-distance)")
+      ->type_name("DEG")
+      ->default_str(paramText(kNominalPhi));
+  return {app, [args] { return runCalibrateMirror(*args); }};
 }
 
 }  // namespace strand::cli

@@ -26,35 +26,29 @@ std::vector<std::string> expand(const std::string& pattern, const std::string& o
   return out;
 }
 
-std::string required(const Args& args, const std::string& name) {
-  auto v = args.value(name);
-  require(v.has_value(), ErrorCode::InvalidArgument, "--" + name, "option is required");
-  return *v;
-}
+struct CalibrateStereoArgs {
+  std::string left, right, board, out, pattern = "chessboard";
+  float square = 0;
+  int minViews = geometry::StereoCalibrationOptions{}.minViews;
+  float maxViewError = 0, alpha = 0;
+};
 
-}  // namespace
-
-int cmdCalibrateStereo(int argc, char** argv) {
-  Args args(argc, argv, 2,
-            {"left", "right", "board", "square", "pattern", "out", "min-views", "max-view-error", "alpha"},
-            {});
-  require(args.positional().empty(), ErrorCode::InvalidArgument, "calibrate-stereo",
-          "unexpected argument '" + (args.positional().empty() ? std::string() : args.positional()[0]) + "'");
+int runCalibrateStereo(const CalibrateStereoArgs& args) {
   geometry::PatternSpec pattern;
-  pattern.kind = geometry::parsePatternKind(args.value("pattern", "chessboard"));
-  pattern.grid = geometry::parseGrid(required(args, "board"), "--board");
-  pattern.spacing = parseFloat(required(args, "square"), "--square");
+  pattern.kind = geometry::parsePatternKind(args.pattern);
+  pattern.grid = geometry::parseGrid(args.board, "--board");
+  pattern.spacing = args.square;
   require(pattern.spacing > 0, ErrorCode::InvalidArgument, "--square", "must be > 0");
   geometry::validatePattern(pattern);
-  const std::string out = required(args, "out");
+  const std::string out = args.out;
   geometry::StereoCalibrationOptions options;
-  options.minViews = args.integer("min-views", options.minViews);
-  options.maxViewError = args.number("max-view-error", 0.0f);
-  options.rectifyAlpha = args.number("alpha", 0.0f);
+  options.minViews = args.minViews;
+  options.maxViewError = args.maxViewError;
+  options.rectifyAlpha = args.alpha;
   require(options.rectifyAlpha >= -1 && options.rectifyAlpha <= 1, ErrorCode::InvalidArgument, "--alpha",
           "must be in [0, 1] (or -1 for OpenCV's default scaling)");
-  const auto left = expand(required(args, "left"), "--left");
-  const auto right = expand(required(args, "right"), "--right");
+  const auto left = expand(args.left, "--left");
+  const auto right = expand(args.right, "--right");
   require(left.size() == right.size(), ErrorCode::InvalidArgument, "calibrate-stereo",
           "--left matches " + std::to_string(left.size()) + " files but --right matches " +
               std::to_string(right.size()) + "; pairs are matched in sorted order");
@@ -88,6 +82,34 @@ int cmdCalibrateStereo(int argc, char** argv) {
   geometry::writeRig(out, rig);
   std::printf("wrote %s\n", out.c_str());
   return 0;
+}
+
+}  // namespace
+
+Command addCalibrateStereo(CLI::App& strand) {
+  CLI::App* app = strand.add_subcommand("calibrate-stereo", "a two-camera rig from image pairs of a pattern");
+  auto args = std::make_shared<CalibrateStereoArgs>();
+  addText(*app, "--left", args->left, "the left images (quote it; pairs are matched in sorted order)")
+      ->type_name("GLOB")
+      ->required();
+  addText(*app, "--right", args->right, "the right images")->type_name("GLOB")->required();
+  addText(*app, "--board", args->board, "pattern points per row x rows")->type_name("WxH")->required();
+  addFloat(*app, "--square", args->square, "square size or circle pitch in mm")
+      ->type_name("MM")
+      ->default_str("")
+      ->required();
+  addText(*app, "--out", args->out, "where the rig is written (FileStorage YAML)")
+      ->type_name("rig.yml")
+      ->required();
+  addText(*app, "--pattern", args->pattern, "chessboard or circles")->type_name("KIND");
+  addInt(*app, "--min-views", args->minViews, "fewer usable pairs is an error")->type_name("N");
+  addFloat(*app, "--max-view-error", args->maxViewError,
+           "drop pairs above this RMS error and calibrate again (0: keep all)")
+      ->type_name("PX");
+  addFloat(*app, "--alpha", args->alpha,
+           "rectification scaling: 0 only valid pixels, 1 all source pixels (-1: OpenCV's default)")
+      ->type_name("A");
+  return {app, [args] { return runCalibrateStereo(*args); }};
 }
 
 }  // namespace strand::cli

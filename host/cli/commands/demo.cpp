@@ -30,12 +30,17 @@ struct BackendRun {
   double maxDvRel = 0, maxDirDeg = 0;
 };
 
+struct DemoArgs {
+  std::optional<std::string> input;
+  std::string out = "out/demo";
+  int frames = 10;
+};
+
 }  // namespace
 
-int cmdDemo(int argc, char** argv) {
-  Args args(argc, argv, 2, {"input", "out", "frames"}, {});
-  const std::filesystem::path outDir = args.value("out", "out/demo");
-  const int frames = args.integer("frames", 10);
+static int runDemo(const DemoArgs& args) {
+  const std::filesystem::path outDir = args.out;
+  const int frames = args.frames;
   require(frames >= 1, ErrorCode::InvalidArgument, "--frames", "must be at least 1");
   std::error_code ec;
   std::filesystem::create_directories(outDir, ec);
@@ -43,7 +48,7 @@ int cmdDemo(int argc, char** argv) {
 
   Image grey;
   std::string source;
-  if (auto in = args.value("input")) {
+  if (const auto& in = args.input) {
     grey = io::readGrey(*in);
     source = *in;
   } else {
@@ -167,6 +172,15 @@ int cmdDemo(int argc, char** argv) {
   std::ofstream((outDir / "report.json").string()) << report.dump(2) << "\n";
   std::printf("\n%s\nwritten to %s/\n", md.c_str(), outDir.string().c_str());
   return 0;
+}
+
+Command addDemo(CLI::App& strand) {
+  CLI::App* app = strand.add_subcommand("demo", "segmentation on every backend, with pictures and a report");
+  auto args = std::make_shared<DemoArgs>();
+  addText(*app, "--input", args->input, "the image (default: a generated suture scene)")->type_name("IMAGE");
+  addText(*app, "--out", args->out, "the output directory")->type_name("DIR");
+  addInt(*app, "--frames", args->frames, "timed frames per backend")->type_name("N");
+  return {app, [args] { return runDemo(*args); }};
 }
 
 }  // namespace strand::cli

@@ -5,11 +5,15 @@
 #include "strand/eval/blur_mode_eval.hpp"
 
 namespace strand::cli {
+namespace {
 
-int cmdEvalBlur(int argc, char** argv) {
-  Args args(argc, argv, 2, {}, {"json"});
+struct EvalBlurArgs {
+  bool json = false;
+};
+
+int runEvalBlur(const EvalBlurArgs& args) {
   const auto rows = eval::evaluateBlurModes();
-  if (args.flag("json")) {
+  if (args.json) {
     std::printf("%s\n", eval::blurEvalJson(rows).dump(2).c_str());
   } else {
     std::printf(
@@ -18,6 +22,16 @@ int cmdEvalBlur(int argc, char** argv) {
         eval::blurEvalTable(rows).c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+Command addEvalBlur(CLI::App& strand) {
+  CLI::App* app =
+      strand.add_subcommand("eval-blur", "direction error of the blur modes on synthetic threads");
+  auto args = std::make_shared<EvalBlurArgs>();
+  app->add_flag("--json", args->json, "print JSON instead of a table");
+  return {app, [args] { return runEvalBlur(*args); }};
 }
 
 }  // namespace strand::cli

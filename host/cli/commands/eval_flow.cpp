@@ -6,25 +6,40 @@
 #include "strand/eval/flow_eval.hpp"
 
 namespace strand::cli {
+namespace {
 
-int cmdEvalFlow(int argc, char** argv) {
-  Args args(argc, argv, 2, merge({kBackendOptions, kFlowOptions, {"dataset"}}), {"json", "fallback"});
-  require(args.positional().empty(), ErrorCode::InvalidArgument, "eval-flow",
-          "unexpected argument '" + (args.positional().empty() ? std::string() : args.positional()[0]) +
-              "' (strand eval-flow --dataset DIR [--json])");
-  const auto dir = args.value("dataset");
-  require(dir.has_value(), ErrorCode::InvalidArgument, "eval-flow",
-          "--dataset DIR is required (e.g. ../shared/data/flow)");
-  const FlowParams params = flowFromArgs(args);
-  auto backend = backendFromArgs(args);
-  const eval::FlowEvalReport r = eval::evaluateFlowDataset(*backend, *dir, params);
-  if (args.flag("json")) {
+struct EvalFlowArgs {
+  std::string dataset;
+  DeviceRequest device;
+  FlowOptions flow;
+  bool json = false;
+};
+
+int runEvalFlow(const EvalFlowArgs& args) {
+  const FlowParams params = args.flow.params();
+  auto backend = openBackend(args.device);
+  const eval::FlowEvalReport r = eval::evaluateFlowDataset(*backend, args.dataset, params);
+  if (args.json) {
     std::printf("%s\n", eval::flowEvalJson(r).dump(2).c_str());
   } else {
     std::printf("Brox optical flow on %s (%s), dataset %s\n\n%s", r.backend.c_str(), r.device.c_str(),
-                dir->c_str(), eval::flowEvalTable(r).c_str());
+                args.dataset.c_str(), eval::flowEvalTable(r).c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+Command addEvalFlow(CLI::App& strand) {
+  CLI::App* app = strand.add_subcommand("eval-flow", "flow EPE/AAE on the Yosemite and Sintel pairs");
+  auto args = std::make_shared<EvalFlowArgs>();
+  addText(*app, "--dataset", args->dataset, "the evaluation pairs (e.g. ../shared/data/flow)")
+      ->type_name("DIR")
+      ->required();
+  addBackendOptions(*app, args->device);
+  app->add_flag("--json", args->json, "print JSON instead of a table");
+  addFlowOptions(*app, args->flow);
+  return {app, [args] { return runEvalFlow(*args); }};
 }
 
 }  // namespace strand::cli

@@ -5,18 +5,34 @@
 #include "strand/eval/frangi_accuracy.hpp"
 
 namespace strand::cli {
+namespace {
 
-int cmdEvalFrangi(int argc, char** argv) {
-  Args args(argc, argv, 2, kBackendOptions, {"json", "fallback"});
-  auto backend = backendFromArgs(args);
+struct EvalFrangiArgs {
+  DeviceRequest device;
+  bool json = false;
+};
+
+int runEvalFrangi(const EvalFrangiArgs& args) {
+  auto backend = openBackend(args.device);
   const auto rows = eval::frangiAccuracyReport(*backend);
-  if (args.flag("json")) {
+  if (args.json) {
     std::printf("%s\n", eval::accuracyJson(rows).dump(2).c_str());
   } else {
     std::printf("Frangi accuracy on synthetic Gaussian-profile lines (128x96), %s backend (%s)\n\n%s",
                 toString(backend->kind()), backend->info().name.c_str(), eval::accuracyTable(rows).c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+Command addEvalFrangi(CLI::App& strand) {
+  CLI::App* app =
+      strand.add_subcommand("eval-frangi", "Frangi accuracy on synthetic lines with known geometry");
+  auto args = std::make_shared<EvalFrangiArgs>();
+  addBackendOptions(*app, args->device);
+  app->add_flag("--json", args->json, "print JSON instead of a table");
+  return {app, [args] { return runEvalFrangi(*args); }};
 }
 
 }  // namespace strand::cli

@@ -37,10 +37,13 @@ io::Json stagesJson(std::string& text) {
   return stages;
 }
 
+struct InfoArgs {
+  bool json = false;
+};
+
 }  // namespace
 
-int cmdInfo(int argc, char** argv) {
-  Args args(argc, argv, 2, {}, {"json"});
+static int runInfo(const InfoArgs& args) {
   io::Json backends = io::Json::array();
   std::string text;
   for (BackendKind k : {BackendKind::Cpu, BackendKind::Vulkan, BackendKind::OpenCL}) {
@@ -82,7 +85,7 @@ int cmdInfo(int argc, char** argv) {
     backends.push(std::move(b));
   }
   io::Json stages = stagesJson(text);
-  if (args.flag("json")) {
+  if (args.json) {
     io::Json root = io::Json::object();
     root.set("backends", std::move(backends));
     root.set("stages", std::move(stages));
@@ -91,6 +94,13 @@ int cmdInfo(int argc, char** argv) {
     std::fputs(text.c_str(), stdout);
   }
   return 0;
+}
+
+Command addInfo(CLI::App& strand) {
+  CLI::App* app = strand.add_subcommand("info", "backends, devices, drivers and features; the stages");
+  auto args = std::make_shared<InfoArgs>();
+  app->add_flag("--json", args->json, "print JSON instead of text");
+  return {app, [args] { return runInfo(*args); }};
 }
 
 }  // namespace strand::cli

@@ -15,6 +15,7 @@
 #include "strand/motion/motion_segmentation.hpp"
 #include "strand/motion/region_axis.hpp"
 #include "strand/optical_flow.hpp"
+#include "strand/stage_registry.hpp"
 
 namespace strand::cli {
 namespace {
@@ -31,44 +32,46 @@ io::Json vec(const Eigen::Vector2d& v) {
   return a;
 }
 
+struct MotionSegmentArgs {
+  std::optional<std::string> frame1, frame2, mask, direction, previous, flowOut, residualOut;
+  motion::MotionSegmentationParams seg;  // lambda and k; alpha is temporalAlpha
+  std::optional<float> temporalAlpha;
+  DeviceRequest device;
+  FlowOptions flow;
+  int channel = -1;
+  bool json = false;
+};
+
 }  // namespace
 
-int cmdMotionSegment(int argc, char** argv) {
-  Args args(argc, argv, 2,
-            merge({kBackendOptions,
-                   kFlowOptions,
-                   {"direction", "lambda", "k", "temporal-alpha", "previous", "channel", "flow-out",
-                    "residual-out"}}),
-            {"json", "fallback"});
-  require(args.positional().size() == 3, ErrorCode::InvalidArgument, "motion-segment",
+static int runMotionSegment(const MotionSegmentArgs& args) {
+  require(args.frame1 && args.frame2 && args.mask, ErrorCode::InvalidArgument, "motion-segment",
           "expected FRAME1 FRAME2 OUT_MASK.png (strand motion-segment FRAME1 FRAME2 OUT_MASK.png [options])");
-  const std::string frame1Path = args.positional()[0], frame2Path = args.positional()[1],
-                    maskPath = args.positional()[2];
+  const std::string frame1Path = *args.frame1, frame2Path = *args.frame2, maskPath = *args.mask;
   // Check everything cheap before the flow, so a typo costs nothing.
   require(std::filesystem::path(maskPath).extension() == ".png", ErrorCode::InvalidArgument, maskPath,
           "the mask output must be a .png file");
-  for (const char* name : {"flow-out", "residual-out"}) {
-    if (auto p = args.value(name)) {
-      const auto ext = std::filesystem::path(*p).extension();
+  for (const auto& [name, p] :
+       {std::pair{"flow-out", &args.flowOut}, std::pair{"residual-out", &args.residualOut}}) {
+    if (*p) {
+      const auto ext = std::filesystem::path(**p).extension();
       require(ext == ".tif" || ext == ".tiff", ErrorCode::InvalidArgument, "--" + std::string(name),
               "must be a .tif or .tiff file");
     }
   }
-  motion::MotionSegmentationParams seg;
-  seg.lambda = args.number("lambda", static_cast<float>(seg.lambda));
-  seg.k = args.number("k", static_cast<float>(seg.k));
-  seg.alpha = args.number("temporal-alpha", static_cast<float>(seg.alpha));
-  if (auto d = args.value("direction")) {
+  motion::MotionSegmentationParams seg = args.seg;
+  if (args.temporalAlpha) seg.alpha = *args.temporalAlpha;
+  if (const auto& d = args.direction) {
     const std::vector<float> xy = parseFloatList(*d, "--direction");
     require(xy.size() == 2, ErrorCode::InvalidArgument, "--direction", "expected dx,dy (two numbers)");
     require(std::hypot(xy[0], xy[1]) > 0, ErrorCode::InvalidArgument, "--direction", "must not be zero");
     seg.direction = Eigen::Vector2d(xy[0], xy[1]).normalized();
   }
-  require(!args.value("temporal-alpha") || args.value("previous"), ErrorCode::InvalidArgument,
-          "--temporal-alpha", "needs --previous MASK (the previous frame's moving-pixel mask)");
+  require(!args.temporalAlpha || args.previous, ErrorCode::InvalidArgument, "--temporal-alpha",
+          "needs --previous MASK (the previous frame's moving-pixel mask)");
   seg.validate();
   io::GreyOptions grey;
-  grey.channel = args.integer("channel", -1);
+  grey.channel = args.channel;
 
   const Image frame1 = io::readGrey(frame1Path, grey), frame2 = io::readGrey(frame2Path, grey);
   require(frame1.width() == frame2.width() && frame1.height() == frame2.height(), ErrorCode::InvalidImage,
@@ -76,14 +79,14 @@ int cmdMotionSegment(int argc, char** argv) {
           "frames differ in size: " + std::to_string(frame1.width()) + "x" + std::to_string(frame1.height()) +
               " vs " + std::to_string(frame2.width()) + "x" + std::to_string(frame2.height()));
   motion::LabelMask previous;
-  if (auto p = args.value("previous")) {
+  if (const auto& p = args.previous) {
     previous = motion::readMaskPicture(*p);
     require(previous.width() == frame1.width() && previous.height() == frame1.height(),
             ErrorCode::InvalidImage, *p, "previous mask must have the frames' size");
   }
-  const FlowParams flowParams = flowFromArgs(args);
+  const FlowParams flowParams = args.flow.params();
   flowParams.validate(frame1.width(), frame1.height());
-  auto backend = backendFromArgs(args);
+  auto backend = openBackend(args.device);
 
   const auto t0 = Clock::now();
   const Image flow = estimateFlow(*backend, frame1, frame2, flowParams);
@@ -118,11 +121,11 @@ int cmdMotionSegment(int argc, char** argv) {
   const double axisMs = msSince(t3);
 
   motion::writeMaskPicture(maskPath, s.mask);
-  if (auto p = args.value("flow-out")) io::writeFloatTiff(*p, flow);
-  if (auto p = args.value("residual-out")) io::writeFloatTiff(*p, residual);
+  if (args.flowOut) io::writeFloatTiff(*args.flowOut, flow);
+  if (args.residualOut) io::writeFloatTiff(*args.residualOut, residual);
 
   const auto& a = affine.motion.a;
-  if (args.flag("json")) {
+  if (args.json) {
     io::Json j = io::Json::object();
     j.set("frame1", frame1Path).set("frame2", frame2Path).set("mask", maskPath);
     j.set("width", frame1.width()).set("height", frame1.height());
@@ -175,6 +178,36 @@ int cmdMotionSegment(int argc, char** argv) {
   std::printf("; flow %.1f ms, affine %.1f ms, segmentation %.1f ms, axis %.2f ms\n", flowMs, affineMs, segMs,
               axisMs);
   return 0;
+}
+
+Command addMotionSegment(CLI::App& strand) {
+  CLI::App* app = strand.add_subcommand(
+      "motion-segment",
+      "tissue-motion needle localisation (Chen 4.1.3): flow, affine removal, min-cut, axis");
+  auto args = std::make_shared<MotionSegmentArgs>();
+  addText(*app, "FRAME1", args->frame1, "the first frame")->type_name("");
+  addText(*app, "FRAME2", args->frame2, "the second frame, of the same size")->type_name("");
+  addText(*app, "OUT_MASK.png", args->mask, "the moving-pixel mask")->type_name("");
+  addBackendOptions(*app, args->device);
+  addChannelOption(*app, args->channel);
+  addText(*app, "--direction", args->direction, "the insertion direction (default: undirected)")
+      ->type_name("dx,dy");
+  addFloat(*app, "--lambda", args->seg.lambda, "weight of the neighbour cost")->type_name("L");
+  addFloat(*app, "--k", args->seg.k, "scale of the motion likelihood")->type_name("K");
+  addText(*app, "--previous", args->previous, "the previous frame's mask, for the temporal prior")
+      ->type_name("MASK.png");
+  addFloat(*app, "--temporal-alpha", args->temporalAlpha,
+           "temporal prior: the motion likelihood times A where --previous is 1 (needs --previous)")
+      ->type_name("A")
+      ->default_str(paramText(args->seg.alpha));
+  addText(*app, "--flow-out", args->flowOut, "also write the flow as a 2-channel float TIFF")
+      ->type_name("F.tif");
+  addText(*app, "--residual-out", args->residualOut, "also write the flow less the affine motion")
+      ->type_name("F.tif");
+  app->add_flag("--json", args->json, "print JSON instead of one line");
+  // --alpha is the flow's smoothness; the temporal prior's is --temporal-alpha.
+  addFlowOptions(*app, args->flow);
+  return {app, [args] { return runMotionSegment(*args); }};
 }
 
 }  // namespace strand::cli

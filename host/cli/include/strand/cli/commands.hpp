@@ -1,48 +1,80 @@
-// The `strand` subcommands and the option parsing they share.
+// The `strand` subcommands and the option groups they share.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 
 #include "strand/backend.hpp"
-#include "strand/cli/args.hpp"
+#include "strand/cli/app.hpp"
+#include "strand/device.hpp"
 #include "strand/directional_blur.hpp"
 #include "strand/frangi.hpp"
 #include "strand/optical_flow.hpp"
 
 namespace strand::cli {
 
-int cmdInfo(int argc, char** argv);
-int cmdFrangi(int argc, char** argv);
-int cmdBench(int argc, char** argv);
-int cmdDemo(int argc, char** argv);
-int cmdEvalBlur(int argc, char** argv);
-int cmdCalibrateStereo(int argc, char** argv);
-int cmdCalibrateMirror(int argc, char** argv);
-int cmdFlow(int argc, char** argv);
-int cmdEvalFlow(int argc, char** argv);
-int cmdEvalFrangi(int argc, char** argv);
-int cmdMotionSegment(int argc, char** argv);
+// A subcommand of the `strand` app and what runs it once its options are
+// parsed (returns the exit code).
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
 
-// --backend cpu|vulkan|opencl|auto, --device NAME, --fallback.
-extern const std::set<std::string> kBackendOptions;
-std::unique_ptr<Backend> backendFromArgs(const Args& args);
+// Each adds its subcommand, with its options, to the `strand` app.
+Command addInfo(CLI::App& strand);
+Command addFrangi(CLI::App& strand);
+Command addBench(CLI::App& strand);
+Command addDemo(CLI::App& strand);
+Command addEvalBlur(CLI::App& strand);
+Command addCalibrateStereo(CLI::App& strand);
+Command addCalibrateMirror(CLI::App& strand);
+Command addFlow(CLI::App& strand);
+Command addEvalFlow(CLI::App& strand);
+Command addEvalFrangi(CLI::App& strand);
+Command addMotionSegment(CLI::App& strand);
+
+// The shared option groups: each is defined once and added to every command
+// that takes it. Where an option is a stage parameter, its help and default
+// come from the stage registry's ParamDoc.
+
+// --backend cpu|vulkan|opencl|auto, --device NAME|#INDEX, --fallback.
+void addBackendOptions(CLI::App& app, DeviceRequest& request);
+// Opens the requested backend; notes on stderr when it fell back to cpu.
+std::unique_ptr<Backend> openBackend(const DeviceRequest& request);
 
 // --sigma S | --sigmas a,b,..., --beta B, --c C|auto, --bright | --dark.
-extern const std::set<std::string> kFrangiOptions;
-extern const std::set<std::string> kFrangiFlags;
-FrangiParams frangiFromArgs(const Args& args);
-// --blur SIGMA, --blur-mode sign|tensor; nullopt without --blur.
-std::optional<BlurParams> blurFromArgs(const Args& args);
+struct FrangiOptions {
+  std::optional<float> sigma;
+  std::optional<std::string> sigmas, c;
+  float beta = FrangiParams{}.beta;
+  bool bright = false, dark = false;
+  // Rejects conflicting options, then FrangiParams::validate().
+  FrangiParams params() const;
+};
+void addFrangiOptions(CLI::App& app, FrangiOptions& options);
+
+// --blur SIGMA, --blur-mode sign|tensor.
+struct BlurOptions {
+  std::optional<float> sigma;
+  std::optional<std::string> mode;
+  // nullopt without --blur.
+  std::optional<BlurParams> params() const;
+};
+void addBlurOptions(CLI::App& app, BlurOptions& options);
 
 // --alpha, --gamma, --scale (eta), --levels, --min-size, --outer, --inner,
-// --solver (SOR iterations), --omega, --presmooth, --border clamp|mirror
-// (strand flow, eval-flow; defined in cmd_flow.cpp).
-extern const std::set<std::string> kFlowOptions;
-FlowParams flowFromArgs(const Args& args);
+// --solver (SOR iterations), --omega, --presmooth, --border clamp|mirror.
+struct FlowOptions {
+  FlowParams values;
+  std::optional<std::string> border;
+  // values with --border applied, validated.
+  FlowParams params() const;
+};
+void addFlowOptions(CLI::App& app, FlowOptions& options);
 
-std::set<std::string> merge(std::initializer_list<std::set<std::string>> sets);
+// --channel -1|0|1|2: which channel of a colour input (-1: luma).
+void addChannelOption(CLI::App& app, int& channel);
 
 }  // namespace strand::cli
