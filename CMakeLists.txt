@@ -25,6 +25,8 @@ find_package(TIFF REQUIRED)
 find_package(Boost 1.74 REQUIRED)
 # nlohmann-json (header-only): every JSON the project writes or reads.
 find_package(nlohmann_json 3.2 REQUIRED)
+# CLI11 (header-only): the option parsing and --help of strand and bench/.
+find_package(CLI11 REQUIRED)
 
 # Warnings are errors for Strand's own targets.
 add_library(strand_warnings INTERFACE)

@@ -6,11 +6,15 @@
 #include "strand/io/json.hpp"
 
 namespace strand::cli {
+namespace {
 
-int cmdEvalBlur(int argc, char** argv) {
-  Args args(argc, argv, 2, {}, {"json"});
+struct EvalBlurArgs {
+  bool json = false;
+};
+
+int runEvalBlur(const EvalBlurArgs& args) {
   const auto rows = eval::evaluateBlurModes();
-  if (args.flag("json")) {
+  if (args.json) {
     std::printf("%s\n", io::dumpJson(eval::blurEvalJson(rows), 2).c_str());
   } else {
     std::printf(
@@ -19,6 +23,16 @@ int cmdEvalBlur(int argc, char** argv) {
         eval::blurEvalTable(rows).c_str());
   }
   return 0;
+}
+
+}  // namespace
+
+Command addEvalBlur(CLI::App& strand) {
+  CLI::App* app =
+      strand.add_subcommand("eval-blur", "direction error of the blur modes on synthetic threads");
+  auto args = std::make_shared<EvalBlurArgs>();
+  app->add_flag("--json", args->json, "print JSON instead of a table");
+  return {app, [args] { return runEvalBlur(*args); }};
 }
 
 }  // namespace strand::cli
