@@ -155,4 +155,15 @@ bool detectPattern(const cv::Mat& image, const PatternSpec& p, std::vector<Eigen
   return true;
 }
 
+PatternSpec patternFromText(const std::string& kind, const std::string& grid, double spacing,
+                            const std::string& gridOption, const std::string& spacingOption) {
+  PatternSpec pattern;
+  pattern.kind = parsePatternKind(kind);
+  pattern.grid = parseGrid(grid, gridOption);
+  pattern.spacing = spacing;
+  require(pattern.spacing > 0, ErrorCode::InvalidArgument, spacingOption, "must be > 0");
+  validatePattern(pattern);
+  return pattern;
+}
+
 }  // namespace strand::geometry

@@ -40,12 +40,8 @@ struct CalibrateMirrorArgs {
 };
 
 int runCalibrateMirror(const CalibrateMirrorArgs& args) {
-  geometry::PatternSpec pattern;
-  pattern.kind = geometry::parsePatternKind(args.pattern);
-  pattern.grid = geometry::parseGrid(args.grid, "--grid");
-  pattern.spacing = args.spacing;
-  require(pattern.spacing > 0, ErrorCode::InvalidArgument, "--spacing", "must be > 0");
-  geometry::validatePattern(pattern);
+  const geometry::PatternSpec pattern =
+      geometry::patternFromText(args.pattern, args.grid, args.spacing, "--grid", "--spacing");
   const std::string out = args.out;
   const geometry::Intrinsics camera = geometry::readCamera(args.camera);
 

@@ -34,12 +34,8 @@ struct CalibrateStereoArgs {
 };
 
 int runCalibrateStereo(const CalibrateStereoArgs& args) {
-  geometry::PatternSpec pattern;
-  pattern.kind = geometry::parsePatternKind(args.pattern);
-  pattern.grid = geometry::parseGrid(args.board, "--board");
-  pattern.spacing = args.square;
-  require(pattern.spacing > 0, ErrorCode::InvalidArgument, "--square", "must be > 0");
-  geometry::validatePattern(pattern);
+  const geometry::PatternSpec pattern =
+      geometry::patternFromText(args.pattern, args.board, args.square, "--board", "--square");
   const std::string out = args.out;
   geometry::StereoCalibrationOptions options;
   options.minViews = args.minViews;

@@ -31,6 +31,11 @@ const char* toString(PatternKind kind);
 cv::Size parseGrid(const std::string& text, const std::string& what);
 // Grid at least 2x2 (chessboard 3x3: OpenCV's finder needs it), spacing > 0.
 void validatePattern(const PatternSpec& pattern);
+// A validated pattern from its command-line text: the kind's name, the
+// "WxH" grid and the spacing in mm; gridOption and spacingOption name the
+// options in the errors.
+PatternSpec patternFromText(const std::string& kind, const std::string& grid, double spacing,
+                            const std::string& gridOption, const std::string& spacingOption);
 
 std::vector<Eigen::Vector3d> patternPoints(const PatternSpec& pattern);
 std::vector<cv::Point3f> patternPointsCv(const PatternSpec& pattern);
