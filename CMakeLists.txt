@@ -17,8 +17,9 @@ find_package(Threads REQUIRED)
 find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
 find_package(OpenCL REQUIRED)
 # calib3d (+ features2d for its blob detector): stereo and mirror calibration;
-# video: the .flo writer (cv::writeOpticalFlow).
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d video)
+# video: the .flo writer (cv::writeOpticalFlow); videoio: video files and
+# cameras as frame sources (FFmpeg backend).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d video videoio)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
 # Boost.Graph (header-only): the exact min-cut of the motion segmentation.

@@ -29,6 +29,9 @@ foreach(src IN LISTS STRAND_TEST_SOURCES)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# frame_source_test writes its images and videos under the build tree.
+target_compile_definitions(frame_source_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/frame-source-tmp")
+
 # strand's Frangi against scikit-image's on bundled photographs
 # (scripts/compare-skimage). Needs scikit-image for /usr/bin/python3
 # (Debian's python3-skimage); the script exits 77, reported as skipped, when

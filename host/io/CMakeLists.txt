@@ -1,5 +1,6 @@
-# Images, float TIFF, .flo, JSON, cv::Mat interop: everything that reads or
-# writes files or hands frames between OpenCV and the engine.
+# Images, float TIFF, .flo, JSON, cv::Mat interop, and the frame sources
+# (image sequences, videos, cameras, stereo, the decode thread): everything
+# that reads or writes files or hands frames between OpenCV and the engine.
 strand_host_library(io
-  PUBLIC strand_engine opencv_core
-  PRIVATE opencv_imgcodecs opencv_imgproc opencv_video TIFF::TIFF)
+  PUBLIC strand_engine opencv_core Threads::Threads
+  PRIVATE opencv_imgcodecs opencv_imgproc opencv_video opencv_videoio TIFF::TIFF)
