@@ -10,22 +10,13 @@
 #include "strand/error.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/segmentation.hpp"
+#include "support/test_support.hpp"
 
 using namespace strand;
 
-namespace {
+using strand::test::errorOf;
 
-template <typename F>
-std::string errorOf(F&& f, ErrorCode expected) {
-  try {
-    f();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), expected) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return {};
-}
+namespace {
 
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;

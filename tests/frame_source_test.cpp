@@ -29,28 +29,17 @@
 #include "strand/io/natural_sort.hpp"
 #include "strand/io/prefetch_source.hpp"
 #include "strand/io/stereo_source.hpp"
+#include "support/test_support.hpp"
 
 using namespace strand;
 namespace fs = std::filesystem;
+
+using strand::test::errorOf;
 
 namespace {
 
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
-}
-
-// The message of the strand::Error that f throws; fails when f throws
-// nothing or another code.
-template <typename F>
-std::string errorOf(F&& f, ErrorCode expected) {
-  try {
-    f();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), expected) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return {};
 }
 
 std::vector<io::Frame> drain(io::FrameSource& source) {

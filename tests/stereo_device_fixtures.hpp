@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "strand/eval/bench_inputs.hpp"
 #include "strand/geometry/camera.hpp"
 #include "strand/geometry/projection.hpp"
 #include "strand/geometry/stereo_rectify.hpp"
@@ -79,16 +80,7 @@ inline std::map<std::string, Image> runStage(Backend& backend, std::unique_ptr<S
 // Curve frames as the four 3-channel sample images of the projection stages.
 inline std::map<std::string, Image> frameImages(const std::vector<geometry::CurveFrame>& frames, int width,
                                                 int height) {
-  Image pts(width, height, 3), tan(width, height, 3), nor(width, height, 3), bin(width, height, 3);
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    for (int k = 0; k < 3; ++k) {
-      pts.data()[3 * i + k] = static_cast<float>(frames[i].point(k));
-      tan.data()[3 * i + k] = static_cast<float>(frames[i].tangent(k));
-      nor.data()[3 * i + k] = static_cast<float>(frames[i].normal(k));
-      bin.data()[3 * i + k] = static_cast<float>(frames[i].binormal(k));
-    }
-  }
-  return {{"points", pts}, {"tangents", tan}, {"normals", nor}, {"binormals", bin}};
+  return eval::curveFrameImages(frames, width, height);
 }
 
 }  // namespace strand::test

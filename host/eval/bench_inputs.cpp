@@ -82,9 +82,9 @@ std::map<std::string, Image> SyntheticBenchInputs::movingPair(int width, int hei
   return {{"previous", pair.frame1}, {"image", pair.frame2}};
 }
 
-std::map<std::string, Image> SyntheticBenchInputs::curveSamples(int w, int h) {
-  const auto frames = benchFrames(w * h);
-  Image pts(w, h, 3), tan(w, h, 3), nor(w, h, 3), bin(w, h, 3);
+std::map<std::string, Image> curveFrameImages(const std::vector<geometry::CurveFrame>& frames, int width,
+                                              int height) {
+  Image pts(width, height, 3), tan(width, height, 3), nor(width, height, 3), bin(width, height, 3);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     for (int k = 0; k < 3; ++k) {
       pts.data()[3 * i + k] = static_cast<float>(frames[i].point(k));
@@ -94,6 +94,10 @@ std::map<std::string, Image> SyntheticBenchInputs::curveSamples(int w, int h) {
     }
   }
   return {{"points", pts}, {"tangents", tan}, {"normals", nor}, {"binormals", bin}};
+}
+
+std::map<std::string, Image> SyntheticBenchInputs::curveSamples(int w, int h) {
+  return curveFrameImages(benchFrames(w * h), w, h);
 }
 
 ProjectionParams SyntheticBenchInputs::projection() {

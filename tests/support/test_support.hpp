@@ -7,7 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "strand/backend.hpp"
+#include "strand/error.hpp"
 #include "strand/image.hpp"
 
 namespace strand::test {
@@ -24,6 +27,20 @@ struct CliRun {
   std::string out, err;
 };
 CliRun runCommand(const std::string& command, const std::filesystem::path& dir);
+
+// The message of the strand::Error that f throws; a test failure when f
+// throws nothing or an error of another code.
+template <typename F>
+std::string errorOf(F&& f, ErrorCode expected) {
+  try {
+    f();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), expected) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "no error thrown";
+  return {};
+}
 
 float maxAbs(const Image& a);
 float maxAbsDiff(const Image& a, const Image& b);

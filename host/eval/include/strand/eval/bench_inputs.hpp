@@ -24,6 +24,11 @@ geometry::StereoRig benchRig(int width, int height);  // rectified, 60 mm baseli
 Image benchRemapMap(int width, int height);           // the rig's left rectification map
 std::vector<geometry::CurveFrame> benchFrames(int count, std::uint32_t seed = 5);
 Image benchDisparity(int width, int height);
+// Curve frames as the four 3-channel sample images of the project and
+// deproject stages ("points", "tangents", "normals", "binormals"), one frame
+// per pixel of a width x height image.
+std::map<std::string, Image> curveFrameImages(const std::vector<geometry::CurveFrame>& frames, int width,
+                                              int height);
 
 // strand::BenchInputs from the functions above and the synthetic scenes.
 class SyntheticBenchInputs final : public BenchInputs {
