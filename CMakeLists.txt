@@ -20,6 +20,8 @@ find_package(OpenCL REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(TIFF REQUIRED)
+# oneTBB: the thread pool of the cpu optical flow (engine/cpu/optical_flow.cpp).
+find_package(TBB REQUIRED)
 
 # Warnings are errors for Strand's own targets.
 add_library(strand_warnings INTERFACE)

@@ -103,7 +103,7 @@ target_compile_definitions(strand_engine PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_
                                                 CL_HPP_MINIMUM_OPENCL_VERSION=120)
 target_link_libraries(strand_engine
   PUBLIC ${OpenCV_LIBS} Threads::Threads
-  PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen)
+  PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen TBB::tbb)
 target_include_directories(strand_engine SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 # The cpu kernels' per-pixel loops vectorise only when math calls need not set
 # errno and selects may evaluate both sides (no trapping FP). Contraction into

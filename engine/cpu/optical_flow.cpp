@@ -5,13 +5,12 @@
 // sequence of passes. docs/optical-flow.md derives the equations.
 #include "cpu/optical_flow.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
 #include <algorithm>
-#include <atomic>
-#include <barrier>
 #include <cmath>
-#include <functional>
-#include <latch>
-#include <thread>
 #include <vector>
 
 namespace strand::cpu {
@@ -46,60 +45,42 @@ struct Rows {
   int y0, y1;
 };
 
-// Waits until every band has finished the current pass.
-struct Sync {
-  std::barrier<>* barrier = nullptr;
-  void operator()() const {
-    if (barrier) barrier->arrive_and_wait();
+// Runs the passes of one level, each pass a tbb::parallel_for over blocks
+// of rows that returns once every block is done (the next pass reads its
+// neighbours' rows; an exception in a pass propagates from it). Levels below
+// ~16k pixels run on the calling thread: a pass there takes microseconds,
+// about what handing it out costs.
+class RowPasses {
+ public:
+  RowPasses(int w, int h) : h_(h), serial_(static_cast<long>(w) * h < 16384) {}
+
+  template <class Pass>
+  void operator()(const Pass& pass) {
+    if (serial_) {
+      pass(Rows{0, h_});
+      return;
+    }
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, h_, 8),
+        [&](const tbb::blocked_range<int>& r) {
+          pass(Rows{r.begin(), r.end()});
+        },
+        affinity_);
   }
+
+ private:
+  int h_;
+  bool serial_;
+  // Every pass of a level splits the rows the same way; this replays the
+  // last pass's block-to-thread mapping, so a thread keeps its rows in cache
+  // from pass to pass.
+  tbb::affinity_partitioner affinity_;
 };
 
-// Runs body once per band of rows, each band on its own thread for the
-// whole body: the passes of a level run back to back with a barrier between
-// them, so threads start once per level rather than once per pass (a level
-// has hundreds of passes). Levels below ~16k pixels run on one thread.
-void runBands(int w, int h, const std::function<void(Rows, const Sync&)>& body) {
-  const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int bands = static_cast<long>(w) * h < 16384 ? 1 : std::min(hw, std::max(1, h / 8));
-  if (bands == 1) {
-    body({0, h}, Sync{});
-    return;
-  }
-  const int chunk = (h + bands - 1) / bands;
-  const auto band = [&](int b) { return Rows{std::min(h, b * chunk), std::min(h, (b + 1) * chunk)}; };
-  std::barrier<> barrier(bands);
-  const Sync sync{&barrier};
-  // The workers start only once all of them exist: if one cannot be
-  // created, none runs the body (the barrier would wait for it forever) and
-  // the level runs on this thread.
-  std::latch created(1);
-  std::atomic<bool> go{false};
-  std::vector<std::thread> threads;
-  try {
-    for (int b = 1; b < bands; ++b) {
-      threads.emplace_back([&, b] {
-        created.wait();
-        if (go.load()) body(band(b), sync);
-      });
-    }
-    go.store(true);
-  } catch (...) {
-    go.store(false);
-  }
-  created.count_down();
-  if (go.load()) {
-    body(band(0), sync);
-  } else {
-    for (auto& t : threads) t.join();
-    threads.clear();
-    body({0, h}, Sync{});
-  }
-  for (auto& t : threads) t.join();
-}
-
 // One pass over every row, threaded when the level is large enough.
-void forRows(int w, int h, const std::function<void(Rows)>& pass) {
-  runBands(w, h, [&](Rows rows, const Sync&) { pass(rows); });
+template <class Pass>
+void forRows(int w, int h, const Pass& pass) {
+  RowPasses(w, h)(pass);
 }
 
 inline int borderIndex(int i, int n, bool mirror) {
@@ -576,35 +557,29 @@ void opticalFlow(const float* frame1, const float* frame2, int width, int height
     }
     const float* i1 = scratch + l.i1[k];
     const float* i2 = scratch + l.i2[k];
-    // The whole level in one threaded region; sync() separates the passes.
-    runBands(w, h, [&](Rows r, const Sync& sync) {
+    // The passes of the level in order; each one finishes before the next.
+    RowPasses pass(w, h);
+    pass([&](Rows r) {
       gradient(i1, grad1, grad1 + n, w, h, b, r);
       gradient(i2, grad2, grad2 + n, w, h, b, r);
-      sync();
-      hessian(grad2, grad2 + n, grad2 + 2 * n, grad2 + 3 * n, grad2 + 4 * n, w, h, b, r);
-      sync();
-      for (int outer = 0; outer < params.outerIterations; ++outer) {
+    });
+    pass([&](Rows r) { hessian(grad2, grad2 + n, grad2 + 2 * n, grad2 + 3 * n, grad2 + 4 * n, w, h, b, r); });
+    for (int outer = 0; outer < params.outerIterations; ++outer) {
+      pass([&](Rows r) {
         warp(i1, i2, grad1, grad2, flow, terms, w, h, r);
         zero(dflow, ck, w, h, r);
-        sync();
-        for (int inner = 0; inner < params.innerIterations; ++inner) {
-          robust(terms, flow, dflow, coef, w, h, params.gamma, eps2, b, r);
-          sync();
-          smoothness(flow, coef, ck, w, h, params.alpha, r);
-          sync();
-          for (int it = 0; it < params.sorIterations; ++it) {
-            sor(ck, w, params.omega, 0, r);
-            sync();
-            sor(ck, w, params.omega, 1, r);
-            sync();
-          }
-          unpack(ck, dflow, w, h, r);
-          sync();
+      });
+      for (int inner = 0; inner < params.innerIterations; ++inner) {
+        pass([&](Rows r) { robust(terms, flow, dflow, coef, w, h, params.gamma, eps2, b, r); });
+        pass([&](Rows r) { smoothness(flow, coef, ck, w, h, params.alpha, r); });
+        for (int it = 0; it < params.sorIterations; ++it) {
+          pass([&](Rows r) { sor(ck, w, params.omega, 0, r); });
+          pass([&](Rows r) { sor(ck, w, params.omega, 1, r); });
         }
-        update(flow, dflow, w, h, r);
-        sync();
+        pass([&](Rows r) { unpack(ck, dflow, w, h, r); });
       }
-    });
+      pass([&](Rows r) { update(flow, dflow, w, h, r); });
+    }
   }
   // pack: planar u, v -> interleaved 2-channel output.
   const std::size_t n0 = static_cast<std::size_t>(width) * height;

@@ -7,6 +7,10 @@
 
 namespace strand::cpu {
 
+// Fresh threads per call, not oneTBB (which optical_flow.cpp uses): on the
+// 2-core build VM, 60 interleaved runs at load 2.7-6, a tbb::parallel_for
+// here made Frangi 12% faster (36.6 -> 32.6 ms) but the directional blur 29%
+// slower (9.6 -> 12.3 ms), and the rule for the switch was "no slower".
 void parallelFor(int n, const std::function<void(int, int)>& body) {
   if (n <= 0) return;
   const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
