@@ -28,6 +28,8 @@ find_package(Boost 1.74 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 # CLI11 (header-only): the option parsing and --help of strand and bench/.
 find_package(CLI11 REQUIRED)
+# oneTBB: the thread pool of the cpu optical flow (engine/cpu/optical_flow.cpp).
+find_package(TBB REQUIRED)
 
 # Warnings are errors for Strand's own targets.
 add_library(strand_warnings INTERFACE)

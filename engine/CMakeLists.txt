@@ -117,7 +117,7 @@ target_compile_definitions(strand_engine PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_
 # (the C API, the GStreamer element) do not inherit it.
 target_link_libraries(strand_engine
   PUBLIC Threads::Threads
-  PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen)
+  PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen TBB::tbb)
 # The cpu kernels' per-pixel loops vectorise only when math calls need not set
 # errno and selects may evaluate both sides (no trapping FP). Contraction into
 # FMA stays off so cpu and GPU round every product the same way.
