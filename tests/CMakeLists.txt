@@ -32,6 +32,9 @@ endforeach()
 # frame_source_test writes its images and videos under the build tree.
 target_compile_definitions(frame_source_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/frame-source-tmp")
 
+# strand --version prints the project's version.
+target_compile_definitions(video_commands_cli_test PRIVATE STRAND_TEST_VERSION="${PROJECT_VERSION}")
+
 # strand's Frangi against scikit-image's on bundled photographs
 # (scripts/compare-skimage). Needs scikit-image for /usr/bin/python3
 # (Debian's python3-skimage); the script exits 77, reported as skipped, when

@@ -18,6 +18,7 @@ int runCli(int argc, char** argv) {
                  "strand");
     // Set before the subcommands are added: they inherit all three.
     app.formatter(helpFormatter());
+    app.set_version_flag("--version", std::string("strand ") + STRAND_VERSION, "print the version and exit");
     app.footer("exit codes: 0 ok, 2 bad input (one-line error), 1 internal failure");
     // A repeated option takes its last value, as it always did.
     app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
@@ -30,6 +31,10 @@ int runCli(int argc, char** argv) {
     for (const Command& c : commands) c.app->group("Commands");
 
     const std::string first = argc < 2 ? "" : argv[1];
+    if (first == "--version") {
+      std::printf("strand %s\n", STRAND_VERSION);
+      return 0;
+    }
     if (argc < 2 || first == "--help" || first == "-h" || first == "help") {
       std::fputs(app.help().c_str(), argc < 2 ? stderr : stdout);
       return argc < 2 ? 2 : 0;

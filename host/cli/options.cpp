@@ -1,9 +1,11 @@
 // The option groups several commands share, defined once.
 #include <cstdio>
+#include <filesystem>
 
 #include "strand/cli/commands.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/io/input.hpp"
 #include "strand/stage_registry.hpp"
 
 namespace strand::cli {
@@ -144,6 +146,53 @@ FlowParams FlowOptions::params() const {
   }
   p.validate();
   return p;
+}
+
+void addSequenceOptions(CLI::App& app, SequenceOptions& options, const std::string& overlayHelp) {
+  const std::string group = "Sequences (INPUT: image, folder, 'glob*.png', video, camera:N)";
+  addInt(app, "--start", options.start, "first frame index (0-based, default 0)")
+      ->type_name("N")
+      ->group(group);
+  addInt(app, "--frames", options.frames, "number of frames (default: to the end)")
+      ->type_name("N")
+      ->group(group);
+  addInt(app, "--step", options.step, "take every N-th frame (default 1)")->type_name("N")->group(group);
+  addFloat(app, "--fps", options.fps,
+           "timestamps when the input has none (image sequences), and the overlay video's rate (default 30)")
+      ->type_name("FPS")
+      ->group(group);
+  addText(app, "--overlay", options.overlay, overlayHelp)->type_name("OUT")->group(group);
+  app.add_flag(
+         "--json", options.json,
+         "JSON on stdout: one object for an image; for a sequence one line per frame and a summary line")
+      ->group(group);
+  app.add_flag("--no-images", options.noImages, "write no per-frame files (OUTPUT may be omitted)")
+      ->group(group);
+  app.add_flag("--quiet", options.quiet, "no progress on stderr")->group(group);
+}
+
+io::SourceOptions SequenceOptions::source() const {
+  io::SourceOptions o;
+  if (start) o.range.start = *start;
+  if (frames) o.range.count = *frames;
+  if (step) o.range.step = *step;
+  if (fps) {
+    require(*fps > 0, ErrorCode::InvalidArgument, "--fps", "must be positive");
+    o.fps = *fps;
+  }
+  io::validateOptions(o);
+  return o;
+}
+
+double SequenceOptions::overlayFps() const {
+  return fps ? *fps : io::kDefaultFps;
+}
+
+bool isSingleImageInput(const std::string& input) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!io::isImageFile(input) || fs::is_directory(input, ec)) return false;
+  return fs::is_regular_file(input, ec) || input.find_first_of("*?[") == std::string::npos;
 }
 
 void addChannelOption(CLI::App& app, int& channel) {

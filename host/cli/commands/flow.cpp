@@ -1,13 +1,23 @@
 // strand flow FRAME1 FRAME2 OUT.flo [--backend ...] [flow options] [--visualize OUT.png]
+// strand flow INPUT OUTDIR: consecutive pairs of a sequence, one .flo each.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
+#include <filesystem>
 
 #include "strand/cli/commands.hpp"
+#include "strand/cli/progress.hpp"
+#include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/flow_visualize.hpp"
 #include "strand/io/image_io.hpp"
+#include "strand/io/input.hpp"
+#include "strand/io/json.hpp"
+#include "strand/io/output_folder.hpp"
+#include "strand/io/picture_sink.hpp"
+#include "strand/pipeline.hpp"
 
 namespace strand::cli {
 namespace {
@@ -20,10 +30,146 @@ struct FlowArgs {
   std::optional<std::string> frame1, frame2, out, visualize;
   DeviceRequest device;
   FlowOptions flow;
+  SequenceOptions sequence;
   int channel = -1;
 };
 
-int runFlow(const FlowArgs& args) {
+io::Json parametersJson(const FlowParams& p, const Backend& backend, const std::string& input) {
+  io::Json j;
+  j["input"] = input;
+  j["backend"] = toString(backend.kind());
+  j["device"] = backend.info().name;
+  j["alpha"] = io::jsonFloat(p.alpha);
+  j["gamma"] = io::jsonFloat(p.gamma);
+  j["scale"] = io::jsonFloat(p.eta);
+  j["levels"] = p.levels;
+  j["min_size"] = p.minLevelSize;
+  j["outer"] = p.outerIterations;
+  j["inner"] = p.innerIterations;
+  j["solver"] = p.sorIterations;
+  j["omega"] = io::jsonFloat(p.omega);
+  j["presmooth"] = io::jsonFloat(p.presmooth);
+  j["border"] = p.border == FlowBorder::Clamp ? "clamp" : "mirror";
+  return j;
+}
+
+// A pair in the pipeline: frame -> next.
+struct PairInFlight {
+  std::uint64_t id = 0;
+  int frame = 0, next = 0;
+  double timestampMs = 0;
+};
+
+int runFlowSequence(const FlowArgs& args) {
+  namespace fs = std::filesystem;
+  const std::string input = *args.frame1;
+  const SequenceOptions& seq = args.sequence;
+  const bool images = !seq.noImages;
+  const std::optional<std::string> outDir = args.frame2;
+  require(!images || outDir, ErrorCode::InvalidArgument, "flow",
+          "expected INPUT OUTDIR (strand flow INPUT OUTDIR [options]), or --no-images");
+  const FlowParams params = args.flow.params();
+  io::GreyOptions grey;
+  grey.channel = args.channel;
+  require(!isSingleImageInput(input), ErrorCode::InvalidArgument, input,
+          "flow needs at least two frames: give FRAME1 FRAME2 OUT.flo, or a folder, glob or video");
+  if (images) io::ensureOutputFolder(*outDir, "OUTDIR");
+  auto source = io::openSource(input, seq.source());
+  std::unique_ptr<io::PictureSink> overlay;
+  if (seq.overlay) overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(), "flow", "--overlay");
+  auto backend = openBackend(args.device);
+
+  PipelineOptions options;
+  options.inputs = {{"previous", 1}, {"image", 1}};
+  options.framesInFlight = 2;
+  options.warmupFrames = 0;
+  options.readback = {"flow"};
+  std::unique_ptr<Pipeline> pipeline;  // sized on the first frame
+  const std::optional<int> frames = source->info().frames;
+  Progress progress(stderr, Progress::modeForStderr(seq.quiet), "flow",
+                    frames ? std::optional<int>(std::max(0, *frames - 1)) : std::nullopt,
+                    Progress::steadyClock(), 1.0, "pair");
+  std::deque<PairInFlight> inFlight;
+  int pairs = 0;
+  double meanSum = 0, peak = 0;
+  const auto finishOldest = [&] {
+    const PairInFlight p = inFlight.front();
+    inFlight.pop_front();
+    FrameResult r = pipeline->wait(p.id);
+    const Image& flow = r.outputs.at("flow");
+    if (images) io::writeFlo((fs::path(*outDir) / io::frameFileName(p.frame, "flow", ".flo")).string(), flow);
+    if (overlay) overlay->write(io::flowColourWheel(flow), p.frame);
+    const FlowMagnitude m = flowMagnitude(flow);
+    meanSum += m.mean;
+    peak = std::max(peak, m.max);
+    ++pairs;
+    if (seq.json) {
+      io::Json j;
+      j["record"] = "pair";
+      j["frame"] = p.frame;
+      j["next"] = p.next;
+      j["timestamp_ms"] = p.timestampMs;
+      j["mean_px"] = m.mean;
+      j["max_px"] = m.max;
+      io::Json ms = io::Json::object();
+      for (const Timing& t : r.stageTimes) ms[t.label] = t.ms;
+      j["ms"] = ms;
+      std::printf("%s\n", io::dumpJson(j).c_str());
+    }
+    progress.update(pairs);
+  };
+  const auto clock = Progress::steadyClock();
+  const double t0 = clock();
+  std::optional<io::Frame> previous;
+  Image previousGrey;
+  int width = 0, height = 0;
+  while (auto frame = source->next()) {
+    Image g = frame->grey(grey);
+    if (previous) {
+      if (!pipeline) {
+        width = g.width();
+        height = g.height();
+        params.validate(width, height);
+        pipeline = std::make_unique<Pipeline>(*backend, width, height, options);
+        pipeline->add(makeOpticalFlowStage(params));
+      }
+      // Two pairs in flight: pair t+1 computes while pair t is written.
+      if (static_cast<int>(inFlight.size()) == options.framesInFlight) finishOldest();
+      const std::uint64_t id = pipeline->submit({{"previous", previousGrey}, {"image", g}});
+      inFlight.push_back({id, previous->index, frame->index, previous->timestampMs});
+    }
+    previous = std::move(frame);
+    previousGrey = std::move(g);
+  }
+  while (!inFlight.empty()) finishOldest();
+  require(pairs > 0, ErrorCode::InvalidArgument, input,
+          std::string("flow needs at least two frames; ") + (seq.frames ? "the range" : "the input") +
+              " gave " + (previous ? "one" : "none"));
+  progress.finish(pairs);
+  if (overlay) overlay->close();
+  const double seconds = clock() - t0;
+  const double mean = meanSum / pairs;
+  if (seq.json) {
+    io::Json j;
+    j["record"] = "summary";
+    j["pairs"] = pairs;
+    j["width"] = width;
+    j["height"] = height;
+    j.update(parametersJson(params, *backend, input));
+    j["mean_px"] = mean;
+    j["max_px"] = peak;
+    j["fps"] = seconds > 0 ? pairs / seconds : 0.0;
+    std::printf("%s\n", io::dumpJson(j).c_str());
+  } else {
+    std::printf("%s: %d pairs, %dx%d on %s (%s), %.1f pairs/s, mean |w| %.3f px, max %.3f px%s%s\n",
+                input.c_str(), pairs, width, height, toString(backend->kind()), backend->info().name.c_str(),
+                seconds > 0 ? pairs / seconds : 0.0, mean, peak, images ? " -> " : "",
+                images ? outDir->c_str() : "");
+  }
+  return 0;
+}
+
+int runFlowPair(const FlowArgs& args) {
   require(args.frame1 && args.frame2 && args.out, ErrorCode::InvalidArgument, "flow",
           "expected FRAME1 FRAME2 OUT.flo (strand flow FRAME1 FRAME2 OUT.flo [options])");
   const std::string in1 = *args.frame1, in2 = *args.frame2, out = *args.out;
@@ -43,16 +189,31 @@ int runFlow(const FlowArgs& args) {
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   io::writeFlo(out, flow);
   if (args.visualize) io::writePicture(*args.visualize, io::flowColourWheel(flow));
-  double sum = 0, peak = 0;
-  for (std::size_t i = 0; i < flow.pixelCount(); ++i) {
-    const double m = std::hypot(flow.data()[2 * i], flow.data()[2 * i + 1]);
-    sum += m;
-    peak = std::max(peak, m);
+  if (args.sequence.overlay) io::writePicture(*args.sequence.overlay, io::flowColourWheel(flow));
+  const FlowMagnitude m = flowMagnitude(flow);
+  if (args.sequence.json) {
+    io::Json j = parametersJson(params, *backend, in1);
+    j["next"] = in2;
+    j["output"] = out;
+    j["width"] = a.width();
+    j["height"] = a.height();
+    j["ms"] = ms;
+    j["mean_px"] = m.mean;
+    j["max_px"] = m.max;
+    std::printf("%s\n", io::dumpJson(j).c_str());
+    return 0;
   }
   std::printf("%s -> %s: %dx%d on %s (%s), %.1f ms, mean |w| %.3f px, max %.3f px -> %s\n", in1.c_str(),
               in2.c_str(), a.width(), a.height(), toString(backend->kind()), backend->info().name.c_str(), ms,
-              sum / static_cast<double>(flow.pixelCount()), peak, out.c_str());
+              m.mean, m.max, out.c_str());
   return 0;
+}
+
+int runFlow(const FlowArgs& args) {
+  // FRAME1 FRAME2 OUT.flo as always; FRAME1 FRAME2 alone keeps its error.
+  const bool pair =
+      args.out || (args.frame2 && io::isImageFile(*args.frame2)) || (!args.frame2 && !args.sequence.noImages);
+  return pair ? runFlowPair(args) : runFlowSequence(args);
 }
 
 }  // namespace
@@ -60,14 +221,22 @@ int runFlow(const FlowArgs& args) {
 Command addFlow(CLI::App& strand) {
   CLI::App* app = strand.add_subcommand("flow", "dense Brox 2004 optical flow (u right, v down)");
   auto args = std::make_shared<FlowArgs>();
-  addText(*app, "FRAME1", args->frame1, "the first frame")->type_name("");
-  addText(*app, "FRAME2", args->frame2, "the second frame, of the same size")->type_name("");
+  addText(*app, "FRAME1", args->frame1,
+          "the first frame; or INPUT, a sequence: folder, glob, video, camera:N")
+      ->type_name("");
+  addText(*app, "FRAME2", args->frame2,
+          "the second frame, of the same size; or OUTDIR for a sequence: frame_NNNNNN_flow.flo per pair, "
+          "named by its first frame")
+      ->type_name("");
   addText(*app, "OUT.flo", args->out, "the flow from FRAME1 to FRAME2 (Middlebury .flo)")->type_name("");
   addBackendOptions(*app, args->device);
   addChannelOption(*app, args->channel);
   addText(*app, "--visualize", args->visualize, "also write the flow as a colour-wheel picture")
       ->type_name("OUT.png");
   addFlowOptions(*app, args->flow);
+  addSequenceOptions(
+      *app, args->sequence,
+      "the flow as a colour wheel: a .avi/.mp4/.mkv video or a folder of PNGs; for a pair a .png");
   return {app, [args] { return runFlow(*args); }};
 }
 

@@ -1,51 +1,258 @@
-// strand frangi INPUT OUTPUT [options]
+// strand frangi INPUT OUTPUT [options]: one image to TIFFs, or a sequence
+// (folder, glob, video, camera:N) through one pipeline to a folder of TIFFs.
 #include <cstdio>
+#include <deque>
+#include <filesystem>
 
 #include "strand/cli/commands.hpp"
+#include "strand/cli/progress.hpp"
+#include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
 #include "strand/io/image_io.hpp"
+#include "strand/io/json.hpp"
+#include "strand/io/output_folder.hpp"
+#include "strand/io/overlay.hpp"
+#include "strand/io/picture_sink.hpp"
+#include "strand/pipeline.hpp"
 #include "strand/segmentation.hpp"
 
 namespace strand::cli {
 namespace {
+
+// Below this the ridges are far weaker than --c expects: V is ~0 everywhere.
+constexpr float kNearZeroV = 1e-3f;
 
 struct FrangiArgs {
   std::optional<std::string> input, output, direction, scaleOut;
   DeviceRequest device;
   FrangiOptions frangi;
   BlurOptions blur;
+  SequenceOptions sequence;
   int channel = -1;
 };
 
-int runFrangi(const FrangiArgs& args) {
-  require(args.input && args.output, ErrorCode::InvalidArgument, "frangi",
-          "expected INPUT and OUTPUT (strand frangi INPUT OUTPUT.tif [options])");
-  const std::string input = *args.input, output = *args.output;
+// The parameters that produced a result, for the JSON outputs.
+io::Json parametersJson(const FrangiParams& params, const std::optional<BlurParams>& blur,
+                        const Backend& backend, const std::string& input) {
+  io::Json j;
+  j["input"] = input;
+  j["backend"] = toString(backend.kind());
+  j["device"] = backend.info().name;
+  io::Json sigmas = io::Json::array();
+  for (float s : params.sigmas) sigmas.push_back(io::jsonFloat(s));
+  j["sigmas"] = sigmas;
+  j["beta"] = io::jsonFloat(params.beta);
+  j["c"] = params.cAuto ? io::Json("auto") : io::Json(io::jsonFloat(params.c));
+  j["polarity"] = params.polarity == Polarity::Bright ? "bright" : "dark";
+  j["blur"] = blur ? io::Json{{"sigma", io::jsonFloat(blur->sigma)},
+                              {"mode", blur->mode == BlurMode::Sign ? "sign" : "tensor"}}
+                   : io::Json();
+  return j;
+}
+
+io::Json timingsJson(const std::vector<Timing>& timings) {
+  io::Json j = io::Json::object();
+  for (const Timing& t : timings) j[t.label] = t.ms;
+  return j;
+}
+
+void warnIfNearZero(const ValueStats& v, const FrangiParams& params) {
+  if (params.cAuto || v.max >= kNearZeroV) return;
+  std::fprintf(stderr,
+               "strand: warning: max V is %.3g, nearly zero: the ridges are much weaker than --c %g "
+               "expects; try --c auto\n",
+               static_cast<double>(v.max), static_cast<double>(params.c));
+}
+
+void printStats(const ValueStats& v, const char* note) {
+  std::printf("V: min %.4g, max %.4g, p50 %.4g, p99 %.4g%s\n", static_cast<double>(v.min),
+              static_cast<double>(v.max), static_cast<double>(v.p50), static_cast<double>(v.p99), note);
+}
+
+void requireTiff(const std::optional<std::string>& out) {
+  if (!out) return;
+  const auto dot = out->find_last_of('.');
+  const auto ext = out->substr(dot == std::string::npos ? out->size() : dot);
+  require(ext == ".tif" || ext == ".tiff", ErrorCode::InvalidArgument, *out,
+          "outputs must be .tif or .tiff files");
+}
+
+int runFrangiImage(const FrangiArgs& args) {
+  const std::string input = *args.input;
   const FrangiParams params = args.frangi.params();
   const auto blur = args.blur.params();
   io::GreyOptions grey;
   grey.channel = args.channel;
   // Check the outputs before the work, so a typo costs nothing.
-  for (const auto& out : {std::optional<std::string>(output), args.direction, args.scaleOut}) {
-    if (!out) continue;
-    const auto ext =
-        out->substr(out->find_last_of('.') == std::string::npos ? out->size() : out->find_last_of('.'));
-    require(ext == ".tif" || ext == ".tiff", ErrorCode::InvalidArgument, *out,
-            "outputs must be .tif or .tiff files");
-  }
+  requireTiff(args.output);
+  requireTiff(args.direction);
+  requireTiff(args.scaleOut);
+  std::unique_ptr<io::PictureSink> overlayVideo;
+  if (args.sequence.overlay && io::isVideoPath(*args.sequence.overlay))
+    overlayVideo =
+        io::openPictureSink(*args.sequence.overlay, args.sequence.overlayFps(), "overlay", "--overlay");
   const Image img = io::readGrey(input, grey);
   params.validate(img.width(), img.height());
   if (blur) blur->validate(img.width(), img.height());
   auto backend = openBackend(args.device);
   const SegmentationResult r = segment(*backend, img, params, blur);
-  io::writeFloatTiff(output, r.vesselness);
-  if (args.direction) io::writeFloatTiff(*args.direction, blur ? r.blurred : r.direction);
-  if (args.scaleOut) io::writeFloatTiff(*args.scaleOut, r.scale);
-  std::printf("%s: %dx%d on %s (%s)", input.c_str(), img.width(), img.height(), toString(backend->kind()),
-              backend->info().name.c_str());
-  for (const auto& t : r.timings) std::printf(", %s %.3f ms", t.label.c_str(), t.ms);
-  std::printf("\n");
+  const Image& direction = blur ? r.blurred : r.direction;
+  if (args.output && !args.sequence.noImages) {
+    io::writeFloatTiff(*args.output, r.vesselness);
+    if (args.direction) io::writeFloatTiff(*args.direction, direction);
+    if (args.scaleOut) io::writeFloatTiff(*args.scaleOut, r.scale);
+  }
+  if (args.sequence.overlay) {
+    const cv::Mat picture = io::ridgeOverlay(img, direction);
+    if (overlayVideo) {
+      overlayVideo->write(picture, 0);
+      overlayVideo->close();
+    } else {
+      io::writePicture(*args.sequence.overlay, picture);
+    }
+  }
+  const ValueStats v = valueStats(r.vesselness);
+  if (args.sequence.json) {
+    io::Json j = parametersJson(params, blur, *backend, input);
+    j["width"] = img.width();
+    j["height"] = img.height();
+    j["v"] = toJson(v);
+    j["ms"] = timingsJson(r.timings);
+    std::printf("%s\n", io::dumpJson(j).c_str());
+  } else {
+    std::printf("%s: %dx%d on %s (%s)", input.c_str(), img.width(), img.height(), toString(backend->kind()),
+                backend->info().name.c_str());
+    for (const auto& t : r.timings) std::printf(", %s %.3f ms", t.label.c_str(), t.ms);
+    std::printf("\n");
+    printStats(v, "");
+  }
+  warnIfNearZero(v, params);
   return 0;
+}
+
+// One frame in the pipeline: what its results are written with.
+struct InFlight {
+  std::uint64_t id = 0;
+  int index = 0;
+  double timestampMs = 0;
+  Image grey;  // for the overlay
+};
+
+int runFrangiSequence(const FrangiArgs& args) {
+  namespace fs = std::filesystem;
+  const std::string input = *args.input;
+  const SequenceOptions& seq = args.sequence;
+  const FrangiParams params = args.frangi.params();
+  const auto blur = args.blur.params();
+  io::GreyOptions grey;
+  grey.channel = args.channel;
+  const bool images = !seq.noImages;
+  // The outputs before the work: a bad path costs nothing.
+  if (images) {
+    for (const auto& out : {args.output, args.direction, args.scaleOut}) {
+      require(!out || fs::path(*out).extension() != ".tif", ErrorCode::InvalidArgument, *out,
+              "for a sequence (" + input + ") the outputs are folders, not .tif files");
+    }
+    io::ensureOutputFolder(*args.output, "OUTPUT");
+    if (args.direction) io::ensureOutputFolder(*args.direction, "--direction");
+    if (args.scaleOut) io::ensureOutputFolder(*args.scaleOut, "--scale-out");
+  }
+  auto source = io::openSource(input, seq.source());
+  std::unique_ptr<io::PictureSink> overlay;
+  if (seq.overlay) overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(), "overlay", "--overlay");
+  auto backend = openBackend(args.device);
+
+  const bool wantDirection = overlay || (images && args.direction);
+  PipelineOptions options;
+  options.framesInFlight = 2;
+  options.warmupFrames = 0;
+  options.readback = {"vesselness"};
+  if (wantDirection) options.readback.push_back(blur ? "blurred_direction" : "direction");
+  if (images && args.scaleOut) options.readback.push_back("scale");
+  std::unique_ptr<Pipeline> pipeline;  // sized on the first frame
+
+  Progress progress(stderr, Progress::modeForStderr(seq.quiet), "frangi", source->info().frames,
+                    Progress::steadyClock());
+  std::deque<InFlight> inFlight;
+  std::vector<ValueStats> stats;
+  const auto file = [](const std::string& folder, int index, const char* what) {
+    return (fs::path(folder) / io::frameFileName(index, what, ".tif")).string();
+  };
+  const auto finishOldest = [&] {
+    const InFlight f = std::move(inFlight.front());
+    inFlight.pop_front();
+    FrameResult r = pipeline->wait(f.id);
+    const Image& v = r.outputs.at("vesselness");
+    if (images) {
+      io::writeFloatTiff(file(*args.output, f.index, "vesselness"), v);
+      if (args.direction)
+        io::writeFloatTiff(file(*args.direction, f.index, "direction"), r.outputs.at(options.readback[1]));
+      if (args.scaleOut) io::writeFloatTiff(file(*args.scaleOut, f.index, "scale"), r.outputs.at("scale"));
+    }
+    if (overlay) overlay->write(io::ridgeOverlay(f.grey, r.outputs.at(options.readback[1])), f.index);
+    stats.push_back(valueStats(v));
+    if (seq.json) {
+      io::Json j;
+      j["record"] = "frame";
+      j["frame"] = f.index;
+      j["timestamp_ms"] = f.timestampMs;
+      j["v"] = toJson(stats.back());
+      j["ms"] = timingsJson(r.stageTimes);
+      std::printf("%s\n", io::dumpJson(j).c_str());
+    }
+    progress.update(static_cast<int>(stats.size()));
+  };
+  const auto start = Progress::steadyClock();
+  const double t0 = start();
+  int width = 0, height = 0;
+  while (auto frame = source->next()) {
+    Image g = frame->grey(grey);
+    if (!pipeline) {
+      width = g.width();
+      height = g.height();
+      params.validate(width, height);
+      if (blur) blur->validate(width, height);
+      pipeline = std::make_unique<Pipeline>(*backend, width, height, options);
+      pipeline->add(makeFrangiStage(params));
+      if (blur) pipeline->add(makeDirectionalBlurStage(*blur));
+    }
+    // Two frames in flight: frame t+1 computes while frame t is written.
+    if (static_cast<int>(inFlight.size()) == options.framesInFlight) finishOldest();
+    const std::uint64_t id = pipeline->submit(g);
+    inFlight.push_back({id, frame->index, frame->timestampMs, overlay ? std::move(g) : Image()});
+  }
+  while (!inFlight.empty()) finishOldest();
+  require(!stats.empty(), ErrorCode::Io, input, "no frames in " + seq.source().range.describe());
+  progress.finish(static_cast<int>(stats.size()));
+  if (overlay) overlay->close();
+  const double seconds = start() - t0;
+  const ValueStats v = sequenceStats(stats);
+  const int frames = static_cast<int>(stats.size());
+  if (seq.json) {
+    io::Json j;
+    j["record"] = "summary";
+    j["frames"] = frames;
+    j["width"] = width;
+    j["height"] = height;
+    j.update(parametersJson(params, blur, *backend, input));
+    j["v"] = toJson(v);
+    j["fps"] = seconds > 0 ? frames / seconds : 0.0;
+    std::printf("%s\n", io::dumpJson(j).c_str());
+  } else {
+    std::printf("%s: %d frames, %dx%d on %s (%s), %.1f fps%s%s\n", input.c_str(), frames, width, height,
+                toString(backend->kind()), backend->info().name.c_str(), seconds > 0 ? frames / seconds : 0.0,
+                images ? " -> " : "", images ? args.output->c_str() : "");
+    printStats(v, " (p50, p99: medians over the frames)");
+  }
+  warnIfNearZero(v, params);
+  return 0;
+}
+
+int runFrangi(const FrangiArgs& args) {
+  require(args.input && (args.output || args.sequence.noImages), ErrorCode::InvalidArgument, "frangi",
+          "expected INPUT and OUTPUT (strand frangi INPUT OUTPUT.tif [options])");
+  if (isSingleImageInput(*args.input)) return runFrangiImage(args);
+  return runFrangiSequence(args);
 }
 
 }  // namespace
@@ -54,18 +261,29 @@ Command addFrangi(CLI::App& strand) {
   CLI::App* app =
       strand.add_subcommand("frangi", "thin-structure segmentation (Frangi vesselness + direction)");
   auto args = std::make_shared<FrangiArgs>();
-  addText(*app, "INPUT", args->input, "image: 8- or 16-bit, or float TIFF; colour is reduced by --channel")
+  addText(*app, "INPUT", args->input,
+          "an image (8- or 16-bit, or float TIFF; colour is reduced by --channel), or a sequence: a folder, "
+          "a glob, a video or camera:N")
       ->type_name("");
-  addText(*app, "OUTPUT.tif", args->output, "the vesselness V, a 1-channel float TIFF")->type_name("");
+  addText(*app, "OUTPUT.tif", args->output,
+          "the vesselness V, a 1-channel float TIFF; for a sequence OUTPUT is a folder (created) of "
+          "frame_NNNNNN_vesselness.tif")
+      ->type_name("");
   addBackendOptions(*app, args->device);
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
   addChannelOption(*app, args->channel);
   addText(*app, "--direction", args->direction,
-          "write the direction V' (the blurred field with --blur) as a 2-channel float TIFF")
-      ->type_name("FILE.tif");
-  addText(*app, "--scale-out", args->scaleOut, "write the winning scale per pixel as a float TIFF")
-      ->type_name("FILE.tif");
+          "write the direction V' (the blurred field with --blur) as a 2-channel float TIFF; for a sequence "
+          "a folder of frame_NNNNNN_direction.tif")
+      ->type_name("FILE.tif|DIR");
+  addText(*app, "--scale-out", args->scaleOut,
+          "write the winning scale per pixel as a float TIFF; for a sequence a folder of "
+          "frame_NNNNNN_scale.tif")
+      ->type_name("FILE.tif|DIR");
+  addSequenceOptions(*app, args->sequence,
+                     "V in false colour (hue: direction) over the frame: a .avi/.mp4/.mkv video or a folder "
+                     "of PNGs; for an image a .png");
   return {app, [args] { return runFrangi(*args); }};
 }
 

@@ -11,6 +11,7 @@
 #include "strand/device.hpp"
 #include "strand/directional_blur.hpp"
 #include "strand/frangi.hpp"
+#include "strand/io/frame_source.hpp"
 #include "strand/optical_flow.hpp"
 
 namespace strand::cli {
@@ -73,6 +74,27 @@ struct FlowOptions {
   FlowParams params() const;
 };
 void addFlowOptions(CLI::App& app, FlowOptions& options);
+
+// What a command that takes a sequence reads and writes:
+// --start, --frames, --step, --fps (io::FrameRange and the timestamp
+// fallback), --overlay OUT (a video by extension or a folder of PNGs),
+// --json (JSON Lines on stdout), --no-images, --quiet (no progress).
+struct SequenceOptions {
+  std::optional<int> start, frames, step;
+  std::optional<float> fps;
+  std::optional<std::string> overlay;
+  bool json = false, noImages = false, quiet = false;
+  // The source options, validated.
+  io::SourceOptions source() const;
+  // The overlay video's frame rate: --fps, else io::kDefaultFps.
+  double overlayFps() const;
+};
+void addSequenceOptions(CLI::App& app, SequenceOptions& options, const std::string& overlayHelp);
+
+// True when INPUT names one image file (an image extension, and either the
+// file exists or the name has no wildcard): the commands keep their
+// single-image behaviour and messages for it.
+bool isSingleImageInput(const std::string& input);
 
 // --channel -1|0|1|2: which channel of a colour input (-1: luma).
 void addChannelOption(CLI::App& app, int& channel);

@@ -1,0 +1,282 @@
+// `strand frangi` and `strand flow` on sequences end to end: a folder and a
+// video in, per-frame files, overlays (a PNG folder and an .avi), JSON Lines,
+// progress lines, the near-zero V warning, --version, and one-line errors.
+// Inputs are tiny (64x48, 3-4 frames) and written by the test.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <sstream>
+#include <vector>
+
+#include "strand/io/float_tiff.hpp"
+#include "strand/io/json.hpp"
+#include "support/test_support.hpp"
+
+using namespace strand;
+namespace fs = std::filesystem;
+
+namespace {
+
+using test::CliRun;
+
+// Frame k: a bright line on a dark background, moved 2 px right per frame.
+cv::Mat movingLine(int k) {
+  cv::Mat m(48, 64, CV_8UC3, cv::Scalar::all(30));
+  cv::line(m, {10 + 2 * k, 0}, {30 + 2 * k, 47}, cv::Scalar::all(220), 3);
+  cv::GaussianBlur(m, m, {5, 5}, 1.0);
+  return m;
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+std::size_t filesIn(const fs::path& dir, const std::string& suffix) {
+  if (!fs::is_directory(dir)) return 0;
+  return static_cast<std::size_t>(
+      std::count_if(fs::directory_iterator(dir), fs::directory_iterator{}, [&](const fs::directory_entry& e) {
+        const std::string n = e.path().filename().string();
+        return n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
+      }));
+}
+
+int videoFrames(const std::string& path) {
+  cv::VideoCapture cap(path);
+  int n = 0;
+  for (cv::Mat m; cap.read(m);) ++n;
+  return n;
+}
+
+class VideoCommands : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const char* bin = std::getenv("STRAND_BINARY");
+    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by the test main";
+    binary_ = bin;
+    dir_ = fs::temp_directory_path() / ("strand_video_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_ / "seq");
+    for (int k = 0; k < 4; ++k) cv::imwrite(path("seq/f" + std::to_string(k) + ".png"), movingLine(k));
+    cv::VideoWriter writer(path("clip.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {64, 48});
+    if (writer.isOpened()) {
+      for (int k = 0; k < 4; ++k) writer.write(movingLine(k));
+      writer.release();
+      video_ = path("clip.avi");
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
+  void expectBadInput(const std::string& args, const std::string& mention) const {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
+    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
+    EXPECT_NE(r.err.find(mention), std::string::npos)
+        << "error should mention '" << mention << "': " << r.err;
+  }
+  std::string binary_;
+  fs::path dir_;
+  std::string video_;  // empty when this OpenCV cannot write MJPG .avi
+};
+
+#define REQUIRE_VIDEO() \
+  if (video_.empty())   \
+  GTEST_SKIP() << "this OpenCV build cannot write an MJPG .avi, so there is no video to read"
+
+}  // namespace
+
+TEST_F(VideoCommands, VersionPrintsTheProjectVersion) {
+  const CliRun r = run("--version");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("strand ") + STRAND_TEST_VERSION + "\n");
+}
+
+TEST_F(VideoCommands, FrangiFolderWritesOneTiffPerFrame) {
+  const CliRun r = run("frangi " + path("seq") + " " + path("out") + " --backend cpu --direction " +
+                       path("out") + " --scale-out " + path("scales") + " --quiet --c 0.2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(filesIn(dir_ / "out", "_vesselness.tif"), 4u);
+  EXPECT_EQ(filesIn(dir_ / "out", "_direction.tif"), 4u);
+  EXPECT_EQ(filesIn(dir_ / "scales", "_scale.tif"), 4u);
+  const Image v = io::readFloatTiffFile(path("out/frame_000003_vesselness.tif"));
+  EXPECT_EQ(v.width(), 64);
+  EXPECT_EQ(v.height(), 48);
+  EXPECT_EQ(io::readFloatTiffFile(path("out/frame_000000_direction.tif")).channels(), 2);
+  EXPECT_NE(r.out.find("4 frames, 64x48"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("V: min "), std::string::npos) << r.out;
+  EXPECT_EQ(r.err, "");
+}
+
+TEST_F(VideoCommands, FrangiVideoWithRange) {
+  REQUIRE_VIDEO();
+  const CliRun r = run("frangi " + video_ + " " + path("out") + " --backend cpu --start 1 --step 2 --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(filesIn(dir_ / "out", ".tif"), 2u);
+  EXPECT_TRUE(fs::exists(path("out/frame_000001_vesselness.tif")));
+  EXPECT_TRUE(fs::exists(path("out/frame_000003_vesselness.tif")));
+}
+
+TEST_F(VideoCommands, FrangiNoImagesWritesNothing) {
+  const CliRun r = run("frangi " + path("seq") + " --no-images --backend cpu --quiet");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(filesIn(dir_, ".tif"), 0u);
+  EXPECT_FALSE(fs::exists(path("out")));
+  EXPECT_NE(r.out.find("4 frames"), std::string::npos) << r.out;
+}
+
+TEST_F(VideoCommands, FrangiOverlayToAFolderOfPngs) {
+  const CliRun r =
+      run("frangi " + path("seq") + " --no-images --backend cpu --quiet --overlay " + path("ov"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  ASSERT_EQ(filesIn(dir_ / "ov", "_overlay.png"), 4u);
+  const cv::Mat m = cv::imread(path("ov/frame_000002_overlay.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(m.type(), CV_8UC3);
+  EXPECT_EQ(m.size(), cv::Size(64, 48));
+  // The ridge is drawn in colour; the grey frame alone has none.
+  cv::Mat channels[3];
+  cv::split(m, channels);
+  EXPECT_GT(cv::norm(channels[0], channels[2], cv::NORM_INF), 30.0);
+}
+
+TEST_F(VideoCommands, FrangiOverlayToAnAvi) {
+  REQUIRE_VIDEO();
+  const CliRun r = run("frangi " + video_ + " --no-images --backend cpu --quiet --overlay " + path("ov.avi"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(videoFrames(path("ov.avi")), 4);
+}
+
+TEST_F(VideoCommands, FrangiSingleImageOverlayPng) {
+  const CliRun r = run("frangi " + path("seq/f0.png") + " " + path("v.tif") + " --backend cpu --overlay " +
+                       path("ov.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(cv::imread(path("ov.png")).size(), cv::Size(64, 48));
+  const auto out = lines(r.out);
+  ASSERT_EQ(out.size(), 2u) << r.out;
+  EXPECT_EQ(out[1].rfind("V: min ", 0), 0u) << out[1];
+}
+
+TEST_F(VideoCommands, FrangiJsonLinesOnePerFramePlusSummary) {
+  const CliRun r = run("frangi " + path("seq") + " --no-images --backend cpu --json --quiet --sigma 1.5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto out = lines(r.out);
+  ASSERT_EQ(out.size(), 5u) << r.out;
+  for (int k = 0; k < 4; ++k) {
+    const io::Json j = io::Json::parse(out[static_cast<std::size_t>(k)]);
+    EXPECT_EQ(j["record"], "frame");
+    EXPECT_EQ(j["frame"], k);
+    EXPECT_NEAR(j["timestamp_ms"].get<double>(), k * 1000.0 / 30.0, 1e-6);
+    EXPECT_LE(j["v"]["min"].get<double>(), j["v"]["p50"].get<double>());
+    EXPECT_LE(j["v"]["p99"].get<double>(), j["v"]["max"].get<double>());
+    EXPECT_GT(j["v"]["max"].get<double>(), 0.0);
+    EXPECT_TRUE(j["ms"].contains("frangi")) << out[static_cast<std::size_t>(k)];
+  }
+  const io::Json s = io::Json::parse(out[4]);
+  EXPECT_EQ(s["record"], "summary");
+  EXPECT_EQ(s["frames"], 4);
+  EXPECT_EQ(s["sigmas"], io::Json::array({1.5}));
+  EXPECT_EQ(s["beta"], 0.5);
+  EXPECT_EQ(s["c"], 15.0);
+  EXPECT_EQ(s["polarity"], "bright");
+  EXPECT_TRUE(s["blur"].is_null());
+  EXPECT_EQ(s["backend"], "cpu");
+  EXPECT_EQ(s["input"], path("seq"));
+}
+
+TEST_F(VideoCommands, FrangiSingleImageJsonIsOneObject) {
+  const CliRun r =
+      run("frangi " + path("seq/f0.png") + " " + path("v.tif") + " --backend cpu --json --blur 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto out = lines(r.out);
+  ASSERT_EQ(out.size(), 1u) << r.out;
+  const io::Json j = io::Json::parse(out[0]);
+  EXPECT_EQ(j["width"], 64);
+  EXPECT_EQ(j["blur"]["sigma"], 1.0);
+  EXPECT_GT(j["v"]["max"].get<double>(), 0.0);
+}
+
+TEST_F(VideoCommands, ProgressPlainLinesWhenNotATerminal) {
+  const CliRun r = run("frangi " + path("seq") + " --no-images --backend cpu --c 0.2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto err = lines(r.err);
+  ASSERT_FALSE(err.empty());
+  // Not a terminal: whole lines, no carriage returns; the last one is the last frame.
+  EXPECT_EQ(r.err.find('\r'), std::string::npos);
+  EXPECT_EQ(err.back().rfind("frangi: frame 4/4", 0), 0u) << r.err;
+  EXPECT_EQ(run("frangi " + path("seq") + " --no-images --backend cpu --quiet --c 0.2").err, "");
+}
+
+TEST_F(VideoCommands, NearZeroVesselnessWarnsToTryCAuto) {
+  // A faint line: its Hessian is far below what --c 15 expects.
+  cv::Mat faint(48, 64, CV_8U, cv::Scalar(100));
+  cv::line(faint, {10, 0}, {30, 47}, cv::Scalar(101), 3);
+  cv::imwrite(path("faint.png"), faint);
+  const CliRun r = run("frangi " + path("faint.png") + " " + path("v.tif") + " --backend cpu");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: max V is"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--c auto"), std::string::npos) << r.err;
+  const CliRun a = run("frangi " + path("faint.png") + " " + path("v.tif") + " --backend cpu --c auto");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.err, "");
+  // A clear line with a c that suits it: no warning.
+  const CliRun bright = run("frangi " + path("seq/f0.png") + " " + path("v.tif") + " --backend cpu --c 0.2");
+  EXPECT_EQ(bright.err, "");
+}
+
+TEST_F(VideoCommands, FlowSequenceOneFloPerPair) {
+  const CliRun r = run("flow " + path("seq") + " " + path("flows") + " --backend cpu --quiet --overlay " +
+                       path("wheel") + " --levels 2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(filesIn(dir_ / "flows", "_flow.flo"), 3u);
+  EXPECT_TRUE(fs::exists(path("flows/frame_000000_flow.flo")));
+  EXPECT_FALSE(fs::exists(path("flows/frame_000003_flow.flo")));
+  EXPECT_EQ(filesIn(dir_ / "wheel", "_flow.png"), 3u);
+  EXPECT_NE(r.out.find("3 pairs"), std::string::npos) << r.out;
+}
+
+TEST_F(VideoCommands, FlowVideoJsonLines) {
+  REQUIRE_VIDEO();
+  const CliRun r = run("flow " + video_ + " --no-images --backend cpu --json --quiet --frames 3 --levels 2 " +
+                       "--overlay " + path("wheel.avi"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto out = lines(r.out);
+  ASSERT_EQ(out.size(), 3u) << r.out;  // 2 pairs + the summary
+  for (int k = 0; k < 2; ++k) {
+    const io::Json j = io::Json::parse(out[static_cast<std::size_t>(k)]);
+    EXPECT_EQ(j["record"], "pair");
+    EXPECT_EQ(j["frame"], k);
+    EXPECT_EQ(j["next"], k + 1);
+    // The line moves 2 px right per frame.
+    EXPECT_GT(j["max_px"].get<double>(), 0.5);
+    EXPECT_GE(j["max_px"].get<double>(), j["mean_px"].get<double>());
+  }
+  const io::Json s = io::Json::parse(out[2]);
+  EXPECT_EQ(s["record"], "summary");
+  EXPECT_EQ(s["pairs"], 2);
+  EXPECT_EQ(s["levels"], 2);
+  EXPECT_EQ(videoFrames(path("wheel.avi")), 2);
+}
+
+TEST_F(VideoCommands, BadSequenceInputIsOneLineExitTwo) {
+  expectBadInput("frangi " + path("nowhere/*.png") + " " + path("out"), "nowhere");
+  fs::create_directories(dir_ / "empty");
+  expectBadInput("frangi " + path("empty") + " " + path("out"), "empty");
+  expectBadInput("frangi " + path("seq") + " " + path("out") + " --start 9", "range");
+  expectBadInput("frangi " + path("seq") + " " + path("out") + " --step 0", "step");
+  expectBadInput("frangi " + path("seq") + " " + path("out") + " --overlay " + path("no/such/dir/o.avi"),
+                 "no such folder");
+  expectBadInput("frangi " + path("seq") + " " + path("out.tif"), "folders");
+  expectBadInput("frangi camera:x " + path("out"), "camera");
+  expectBadInput("flow " + path("seq/f0.png") + " " + path("flows"), "two frames");
+  expectBadInput("flow " + path("seq") + " " + path("flows") + " --frames 1", "two frames");
+}
