@@ -273,6 +273,7 @@ TEST_F(VideoCommands, BadSequenceInputIsOneLineExitTwo) {
   expectBadInput("frangi " + path("empty") + " " + path("out"), "empty");
   expectBadInput("frangi " + path("seq") + " " + path("out") + " --start 9", "range");
   expectBadInput("frangi " + path("seq") + " " + path("out") + " --step 0", "step");
+  expectBadInput("frangi " + path("seq/f0.png") + " " + path("v.tif") + " --start 2", "--start");
   expectBadInput("frangi " + path("seq") + " " + path("out") + " --overlay " + path("no/such/dir/o.avi"),
                  "no such folder");
   expectBadInput("frangi " + path("seq") + " " + path("out.tif"), "folders");

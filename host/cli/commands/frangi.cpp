@@ -83,6 +83,10 @@ int runFrangiImage(const FrangiArgs& args) {
   const auto blur = args.blur.params();
   io::GreyOptions grey;
   grey.channel = args.channel;
+  // An image is frame 0: a range that skips it is a mistake, not an empty run.
+  const io::SourceOptions source = args.sequence.source();
+  require(source.range.start == 0, ErrorCode::InvalidArgument, "--start",
+          input + " is one image (frame 0); --start " + std::to_string(source.range.start) + " skips it");
   // Check the outputs before the work, so a typo costs nothing.
   requireTiff(args.output);
   requireTiff(args.direction);
