@@ -280,4 +280,5 @@ TEST_F(VideoCommands, BadSequenceInputIsOneLineExitTwo) {
   expectBadInput("frangi camera:x " + path("out"), "camera");
   expectBadInput("flow " + path("seq/f0.png") + " " + path("flows"), "two frames");
   expectBadInput("flow " + path("seq") + " " + path("flows") + " --frames 1", "two frames");
+  expectBadInput("flow " + path("seq") + " " + path("flows") + " --visualize " + path("w.png"), "--overlay");
 }

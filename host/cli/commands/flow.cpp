@@ -68,6 +68,8 @@ int runFlowSequence(const FlowArgs& args) {
   const std::optional<std::string> outDir = args.frame2;
   require(!images || outDir, ErrorCode::InvalidArgument, "flow",
           "expected INPUT OUTDIR (strand flow INPUT OUTDIR [options]), or --no-images");
+  require(!args.visualize, ErrorCode::InvalidArgument, "--visualize",
+          "writes one picture for FRAME1 FRAME2 OUT.flo; for a sequence use --overlay");
   const FlowParams params = args.flow.params();
   io::GreyOptions grey;
   grey.channel = args.channel;
