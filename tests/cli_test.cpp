@@ -18,6 +18,7 @@
 #include "strand/io/json.hpp"
 #include "strand/segmentation.hpp"
 #include "strand/stage_registry.hpp"
+#include "support/cli_fixture.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -27,31 +28,14 @@ namespace {
 
 using test::CliRun;
 
-class Cli : public ::testing::Test {
+class Cli : public test::CliFixture {
  protected:
+  Cli() : CliFixture("strand_cli_") {}
   void SetUp() override {
-    const char* bin = std::getenv("STRAND_BINARY");
-    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by ctest";
-    binary_ = bin;
-    dir_ = fs::temp_directory_path() / ("strand_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    CliFixture::SetUp();
     scene_ = eval::makeSutureScene(128, 96, 3);
     cv::imwrite(path("scene.png"), scene_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
-  void expectBadInput(const std::string& args, const std::string& mention) const {
-    const CliRun r = run(args);
-    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
-    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos)
-        << "error should mention '" << mention << "': " << r.err;
-  }
-  std::string binary_;
-  fs::path dir_;
   cv::Mat scene_;
 };
 

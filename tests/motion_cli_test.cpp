@@ -18,6 +18,7 @@
 #include "strand/io/json.hpp"
 #include "strand/motion/affine_motion.hpp"
 #include "strand/motion/label_mask.hpp"
+#include "support/cli_fixture.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -48,15 +49,11 @@ cv::Mat to16(const cv::Mat& f) {
   return m;
 }
 
-class MotionCli : public ::testing::Test {
+class MotionCli : public test::CliFixture {
  protected:
+  MotionCli() : CliFixture("strand_motion_cli_") {}
   void SetUp() override {
-    const char* bin = std::getenv("STRAND_BINARY");
-    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by the test main";
-    binary_ = bin;
-    dir_ = fs::temp_directory_path() / ("strand_motion_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    CliFixture::SetUp();
     // Frame 2 = frame 1 moved by the flow: f2(x + w(x)) = f1(x), sampled as
     // f2(x) = f1(x - w(x)) (exact for the constant-flow band, 0.01 px off
     // for the affine part). Made 16 px larger on each side and cropped, so
@@ -91,19 +88,10 @@ class MotionCli : public ::testing::Test {
     cv::imwrite(path("f2.png"), to16(f2));
     cv::imwrite(path("small.png"), to16(f1(cv::Rect(0, 0, 64, 48))));
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
+  // The base class's check, for motion-segment's arguments.
   void expectBadInput(const std::string& args, const std::string& mention) const {
-    const CliRun r = run("motion-segment " + args);
-    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
-    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos)
-        << "error should mention '" << mention << "': " << r.err;
+    CliFixture::expectBadInput("motion-segment " + args, mention);
   }
-  std::string binary_;
-  fs::path dir_;
   AffineMotion tissue_;
   LabelMask truth_;
   Eigen::Vector2d tip_, direction_;

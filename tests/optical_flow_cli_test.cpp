@@ -20,6 +20,7 @@
 #include "strand/io/flo_io.hpp"
 #include "strand/io/json.hpp"
 #include "strand/optical_flow.hpp"
+#include "support/cli_fixture.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -38,15 +39,11 @@ cv::Mat to8u(const Image& im) {
   return m;
 }
 
-class FlowCli : public ::testing::Test {
+class FlowCli : public test::CliFixture {
  protected:
+  FlowCli() : CliFixture("strand_flow_cli_") {}
   void SetUp() override {
-    const char* bin = std::getenv("STRAND_BINARY");
-    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by the test main";
-    binary_ = bin;
-    dir_ = fs::temp_directory_path() / ("strand_flow_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
+    CliFixture::SetUp();
     const auto shift = [](double x, double y, double* ox, double* oy) {
       *ox = x + 1.6;
       *oy = y - 0.8;
@@ -55,19 +52,6 @@ class FlowCli : public ::testing::Test {
     cv::imwrite(path("a.png"), to8u(pair_.frame1));
     cv::imwrite(path("b.png"), to8u(pair_.frame2));
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
-  void expectBadInput(const std::string& args, const std::string& mention) const {
-    const CliRun r = run(args);
-    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
-    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos)
-        << "error should mention '" << mention << "': " << r.err;
-  }
-  std::string binary_;
-  fs::path dir_;
   eval::SyntheticFlowPair pair_;
 };
 

@@ -16,6 +16,7 @@
 
 #include "strand/io/float_tiff.hpp"
 #include "strand/io/json.hpp"
+#include "support/cli_fixture.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -57,14 +58,11 @@ int videoFrames(const std::string& path) {
   return n;
 }
 
-class VideoCommands : public ::testing::Test {
+class VideoCommands : public test::CliFixture {
  protected:
+  VideoCommands() : CliFixture("strand_video_cli_") {}
   void SetUp() override {
-    const char* bin = std::getenv("STRAND_BINARY");
-    ASSERT_NE(bin, nullptr) << "STRAND_BINARY is set by the test main";
-    binary_ = bin;
-    dir_ = fs::temp_directory_path() / ("strand_video_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    CliFixture::SetUp();
     fs::create_directories(dir_ / "seq");
     for (int k = 0; k < 4; ++k) cv::imwrite(path("seq/f" + std::to_string(k) + ".png"), movingLine(k));
     cv::VideoWriter writer(path("clip.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 25.0, {64, 48});
@@ -74,19 +72,6 @@ class VideoCommands : public ::testing::Test {
       video_ = path("clip.avi");
     }
   }
-  void TearDown() override { fs::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  CliRun run(const std::string& args) const { return test::runCommand(binary_ + " " + args, dir_); }
-  void expectBadInput(const std::string& args, const std::string& mention) const {
-    const CliRun r = run(args);
-    EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
-    EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
-    EXPECT_NE(r.err.find(mention), std::string::npos)
-        << "error should mention '" << mention << "': " << r.err;
-  }
-  std::string binary_;
-  fs::path dir_;
   std::string video_;  // empty when this OpenCV cannot write MJPG .avi
 };
 
