@@ -45,7 +45,6 @@
 #include "strand/io/convert.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
-#include "strand/pipeline.hpp"
 #include "strand/segmentation.hpp"
 #include "strand/stages.hpp"
 

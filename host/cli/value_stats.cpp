@@ -67,4 +67,10 @@ FlowMagnitude flowMagnitude(const Image& flow) {
   return m;
 }
 
+io::Json timingsJson(const std::vector<Timing>& timings) {
+  io::Json j = io::Json::object();
+  for (const Timing& t : timings) j[t.label] = t.ms;
+  return j;
+}
+
 }  // namespace strand::cli

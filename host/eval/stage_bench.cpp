@@ -1,10 +1,10 @@
 #include "strand/eval/stage_bench.hpp"
 
 #include <algorithm>
-#include <deque>
 
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
+#include "strand/frames_in_flight.hpp"
 #include "strand/pipeline.hpp"
 
 namespace strand::eval {
@@ -91,16 +91,9 @@ StageBenchResult runBenchCase(Backend& backend, BenchCase c, const StageBenchCon
     }
     samples.push_back(ms);
   };
-  // Keep framesInFlight frames submitted: wait for the oldest before the next.
-  std::deque<std::uint64_t> pending;
-  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) {
-    if (static_cast<int>(pending.size()) == cfg.framesInFlight) {
-      record(p.wait(pending.front()));
-      pending.pop_front();
-    }
-    pending.push_back(p.submit(c.inputs));
-  }
-  for (std::uint64_t id : pending) record(p.wait(id));
+  FramesInFlight<int> frames(cfg.framesInFlight, [&](int&, FrameResult& r) { record(r); });
+  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) frames.submit(p, c.inputs, i);
+  frames.drain(p);
   return summarizeBench(backend, cfg.stage, cfg.wall, cfg.width, cfg.height, std::move(samples));
 }
 

@@ -3,13 +3,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 
 #include "strand/cli/commands.hpp"
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
+#include "strand/frames_in_flight.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/flow_visualize.hpp"
 #include "strand/io/image_io.hpp"
@@ -55,7 +55,6 @@ io::Json parametersJson(const FlowParams& p, const Backend& backend, const std::
 
 // A pair in the pipeline: frame -> next.
 struct PairInFlight {
-  std::uint64_t id = 0;
   int frame = 0, next = 0;
   double timestampMs = 0;
 };
@@ -91,13 +90,10 @@ int runFlowSequence(const FlowArgs& args) {
   Progress progress(stderr, Progress::modeForStderr(seq.quiet), "flow",
                     frames ? std::optional<int>(std::max(0, *frames - 1)) : std::nullopt,
                     Progress::steadyClock(), 1.0, "pair");
-  std::deque<PairInFlight> inFlight;
   int pairs = 0;
   double meanSum = 0, peak = 0;
-  const auto finishOldest = [&] {
-    const PairInFlight p = inFlight.front();
-    inFlight.pop_front();
-    FrameResult r = pipeline->wait(p.id);
+  // Two pairs in flight: pair t+1 computes while pair t is written.
+  FramesInFlight<PairInFlight> inFlight(options.framesInFlight, [&](PairInFlight& p, FrameResult& r) {
     const Image& flow = r.outputs.at("flow");
     if (images) io::writeFlo((fs::path(*outDir) / io::frameFileName(p.frame, "flow", ".flo")).string(), flow);
     if (overlay) overlay->write(io::flowColourWheel(flow), p.frame);
@@ -113,13 +109,11 @@ int runFlowSequence(const FlowArgs& args) {
       j["timestamp_ms"] = p.timestampMs;
       j["mean_px"] = m.mean;
       j["max_px"] = m.max;
-      io::Json ms = io::Json::object();
-      for (const Timing& t : r.stageTimes) ms[t.label] = t.ms;
-      j["ms"] = ms;
+      j["ms"] = timingsJson(r.stageTimes);
       std::printf("%s\n", io::dumpJson(j).c_str());
     }
     progress.update(pairs);
-  };
+  });
   const auto clock = Progress::steadyClock();
   const double t0 = clock();
   std::optional<io::Frame> previous;
@@ -135,15 +129,13 @@ int runFlowSequence(const FlowArgs& args) {
         pipeline = std::make_unique<Pipeline>(*backend, width, height, options);
         pipeline->add(makeOpticalFlowStage(params));
       }
-      // Two pairs in flight: pair t+1 computes while pair t is written.
-      if (static_cast<int>(inFlight.size()) == options.framesInFlight) finishOldest();
-      const std::uint64_t id = pipeline->submit({{"previous", previousGrey}, {"image", g}});
-      inFlight.push_back({id, previous->index, frame->index, previous->timestampMs});
+      inFlight.submit(*pipeline, {{"previous", previousGrey}, {"image", g}},
+                      {previous->index, frame->index, previous->timestampMs});
     }
     previous = std::move(frame);
     previousGrey = std::move(g);
   }
-  while (!inFlight.empty()) finishOldest();
+  if (pipeline) inFlight.drain(*pipeline);
   require(pairs > 0, ErrorCode::InvalidArgument, input,
           std::string("flow needs at least two frames; ") + (seq.frames ? "the range" : "the input") +
               " gave " + (previous ? "one" : "none"));

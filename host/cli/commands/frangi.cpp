@@ -1,13 +1,13 @@
 // strand frangi INPUT OUTPUT [options]: one image to TIFFs, or a sequence
 // (folder, glob, video, camera:N) through one pipeline to a folder of TIFFs.
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 
 #include "strand/cli/commands.hpp"
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
+#include "strand/frames_in_flight.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/output_folder.hpp"
@@ -47,12 +47,6 @@ io::Json parametersJson(const FrangiParams& params, const std::optional<BlurPara
   j["blur"] = blur ? io::Json{{"sigma", io::jsonFloat(blur->sigma)},
                               {"mode", blur->mode == BlurMode::Sign ? "sign" : "tensor"}}
                    : io::Json();
-  return j;
-}
-
-io::Json timingsJson(const std::vector<Timing>& timings) {
-  io::Json j = io::Json::object();
-  for (const Timing& t : timings) j[t.label] = t.ms;
   return j;
 }
 
@@ -136,7 +130,6 @@ int runFrangiImage(const FrangiArgs& args) {
 
 // One frame in the pipeline: what its results are written with.
 struct InFlight {
-  std::uint64_t id = 0;
   int index = 0;
   double timestampMs = 0;
   Image grey;  // for the overlay
@@ -177,15 +170,12 @@ int runFrangiSequence(const FrangiArgs& args) {
 
   Progress progress(stderr, Progress::modeForStderr(seq.quiet), "frangi", source->info().frames,
                     Progress::steadyClock());
-  std::deque<InFlight> inFlight;
   std::vector<ValueStats> stats;
   const auto file = [](const std::string& folder, int index, const char* what) {
     return (fs::path(folder) / io::frameFileName(index, what, ".tif")).string();
   };
-  const auto finishOldest = [&] {
-    const InFlight f = std::move(inFlight.front());
-    inFlight.pop_front();
-    FrameResult r = pipeline->wait(f.id);
+  // Two frames in flight: frame t+1 computes while frame t is written.
+  FramesInFlight<InFlight> inFlight(options.framesInFlight, [&](InFlight& f, FrameResult& r) {
     const Image& v = r.outputs.at("vesselness");
     if (images) {
       io::writeFloatTiff(file(*args.output, f.index, "vesselness"), v);
@@ -205,7 +195,7 @@ int runFrangiSequence(const FrangiArgs& args) {
       std::printf("%s\n", io::dumpJson(j).c_str());
     }
     progress.update(static_cast<int>(stats.size()));
-  };
+  });
   const auto start = Progress::steadyClock();
   const double t0 = start();
   int width = 0, height = 0;
@@ -220,12 +210,10 @@ int runFrangiSequence(const FrangiArgs& args) {
       pipeline->add(makeFrangiStage(params));
       if (blur) pipeline->add(makeDirectionalBlurStage(*blur));
     }
-    // Two frames in flight: frame t+1 computes while frame t is written.
-    if (static_cast<int>(inFlight.size()) == options.framesInFlight) finishOldest();
-    const std::uint64_t id = pipeline->submit(g);
-    inFlight.push_back({id, frame->index, frame->timestampMs, overlay ? std::move(g) : Image()});
+    // The overlay is drawn over this grey frame once its result is back.
+    inFlight.submit(*pipeline, g, {frame->index, frame->timestampMs, overlay ? g : Image()});
   }
-  while (!inFlight.empty()) finishOldest();
+  if (pipeline) inFlight.drain(*pipeline);
   require(!stats.empty(), ErrorCode::Io, input, "no frames in " + seq.source().range.describe());
   progress.finish(static_cast<int>(stats.size()));
   if (overlay) overlay->close();

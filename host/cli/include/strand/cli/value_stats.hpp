@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "strand/backend.hpp"
 #include "strand/image.hpp"
 #include "strand/io/json.hpp"
 
@@ -19,6 +20,8 @@ ValueStats valueStats(const Image& image);
 ValueStats sequenceStats(const std::vector<ValueStats>& frames);
 // {"min": .., "max": .., "p50": .., "p99": ..}
 io::Json toJson(const ValueStats& stats);
+// Per-stage device times as {"label": ms, ...}, for the per-frame JSON records.
+io::Json timingsJson(const std::vector<Timing>& timings);
 
 struct FlowMagnitude {
   double mean = 0, max = 0;  // pixels
