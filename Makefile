@@ -18,8 +18,12 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j$(JOBS)
 
+# strand demo writes out/demo/ (pictures, videos, report.json); the report
+# page is drawn from report.json even when a backend failed its validation,
+# and make demo then ends with strand demo's exit code.
 demo: build
-	./$(BUILD)/strand demo
+	./$(BUILD)/strand demo --out out/demo; rc=$$?; \
+	  /usr/bin/python3 scripts/demo-report out/demo && exit $$rc
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS)

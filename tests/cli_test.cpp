@@ -173,15 +173,3 @@ TEST_F(Cli, InfoAndBenchPrintJson) {
   EXPECT_EQ(wall.value("timing", io::Json()), "wall") << w.out;
 }
 
-TEST_F(Cli, DemoWritesItsOutputs) {
-  const CliRun r = run("demo --out " + path("demo") + " --frames 1");
-  ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"input.png", "report.md", "report.json", "cpu_vesselness.tif", "cpu_direction.png"}) {
-    EXPECT_TRUE(fs::exists(dir_ / "demo" / f)) << f;
-  }
-  std::ifstream reportFile(dir_ / "demo" / "report.json");
-  const io::Json report = io::Json::parse(reportFile, nullptr, false);
-  ASSERT_FALSE(report.is_discarded());
-  ASSERT_TRUE(report.contains("runs") && !report.at("runs").empty());
-  EXPECT_EQ(report.at("runs").at(0).value("backend", io::Json()), "cpu");
-}

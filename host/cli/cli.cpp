@@ -12,6 +12,8 @@
 
 namespace strand::cli {
 
+const char* version() { return STRAND_VERSION; }
+
 int runCli(int argc, char** argv) {
   try {
     CLI::App app("Strand: thin-structure segmentation, optical flow and stereo on Vulkan, OpenCL and the cpu",

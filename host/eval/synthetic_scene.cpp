@@ -67,4 +67,13 @@ cv::Mat makeSutureScene(int width, int height, std::uint32_t seed) {
   return out;
 }
 
+std::vector<cv::Mat> makeSutureVideo(int width, int height, int frames, int panPixels, std::uint32_t seed) {
+  const int travel = std::max(0, frames - 1) * std::max(0, panPixels);
+  const cv::Mat wide = makeSutureScene(width + travel, height, seed);
+  std::vector<cv::Mat> clip;
+  for (int i = 0; i < frames; ++i)
+    clip.push_back(wide(cv::Rect(i * std::max(0, panPixels), 0, width, height)).clone());
+  return clip;
+}
+
 }  // namespace strand::eval

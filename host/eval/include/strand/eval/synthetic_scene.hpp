@@ -6,10 +6,16 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace strand::eval {
 
 // 8-bit single-channel frame; the same seed gives the same frame.
 cv::Mat makeSutureScene(int width, int height, std::uint32_t seed = 1);
+
+// A short endoscope-like clip of that scene: the camera pans across a wider
+// rendering by panPixels per frame, so the threads move through the frame.
+std::vector<cv::Mat> makeSutureVideo(int width, int height, int frames, int panPixels = 2,
+                                     std::uint32_t seed = 1);
 
 }  // namespace strand::eval
