@@ -39,7 +39,7 @@ struct DemoArgs {
   std::string size = "640x480";
   int frames = 20, warmup = 1, flowPairs = 3;
   int channel = -1;
-  bool noBlur = false;
+  bool noBlur = false, json = false;
   FrangiOptions frangi;
   BlurOptions blur;
   FlowOptions flow;
@@ -202,9 +202,11 @@ int runDemo(const DemoArgs& args) {
   fs::create_directories(outDir, ec);
   require(!ec, ErrorCode::Io, outDir.string(), "cannot create the output directory: " + ec.message());
 
+  // With --json the report goes to stdout and the running commentary to stderr.
+  std::FILE* log = args.json ? stderr : stdout;
   const DemoInput seg = loadInput(args, outDir);
   const FlowInput flowIn = loadFlowInput(args, seg);
-  std::printf("strand demo: %s\n", seg.description.c_str());
+  std::fprintf(log, "strand demo: %s\n", seg.description.c_str());
 
   io::Json report;
   report["strand_version"] = version();
@@ -220,7 +222,7 @@ int runDemo(const DemoArgs& args) {
     const std::string name = toString(kind);
     std::string why;
     if (enumerateDevices(kind, &why).empty()) {
-      std::printf("  %-7s skipped: %s\n", name.c_str(), why.c_str());
+      std::fprintf(log, "  %-7s skipped: %s\n", name.c_str(), why.c_str());
       backends.push_back({{"backend", name}, {"status", "skipped"}, {"why", why}});
       continue;
     }
@@ -247,8 +249,8 @@ int runDemo(const DemoArgs& args) {
     sj["pictures"] = {{"overlay", name + "_overlay.png"},
                       {"direction", name + "_direction.png"},
                       {"overlay_video", name + "_overlay.avi"}};
-    std::printf("  %-7s segmentation: %d frames %dx%d, latency median %.2f ms, %.1f fps\n", name.c_str(),
-                s.frames, s.width, s.height, s.medianLatencyMs(), s.framesPerSecond());
+    std::fprintf(log, "  %-7s segmentation: %d frames %dx%d, latency median %.2f ms, %.1f fps\n",
+                 name.c_str(), s.frames, s.width, s.height, s.medianLatencyMs(), s.framesPerSecond());
     segRuns.push_back(std::move(sj));
 
     // Optical flow, with its error against the truth per pair.
@@ -267,10 +269,10 @@ int runDemo(const DemoArgs& args) {
       for (double e : epe) mean += e / static_cast<double>(epe.size());
       fj["epe_mean_px"] = io::jsonFloat(mean);
     }
-    std::printf("  %-7s flow: %d pairs %dx%d, median %.1f ms", name.c_str(), f.frames, f.width, f.height,
-                f.medianStageMs(0));
-    if (!epe.empty()) std::printf(", mean EPE %.3f px", fj["epe_mean_px"].get<double>());
-    std::printf("\n");
+    std::fprintf(log, "  %-7s flow: %d pairs %dx%d, median %.1f ms", name.c_str(), f.frames, f.width,
+                 f.height, f.medianStageMs(0));
+    if (!epe.empty()) std::fprintf(log, ", mean EPE %.3f px", fj["epe_mean_px"].get<double>());
+    std::fprintf(log, "\n");
     flowRuns.push_back(std::move(fj));
   }
   if (!flowIn.truth.empty())
@@ -290,7 +292,9 @@ int runDemo(const DemoArgs& args) {
   report["flow"] = std::move(flowRuns);
   report["flow_truth_picture"] = flowIn.truth.empty() ? io::Json() : io::Json("flow_truth.png");
   std::ofstream((outDir / "report.json").string()) << io::dumpJson(report, 2) << "\n";
-  std::printf("written to %s/ (report.json; make demo also writes report.html)\n", outDir.string().c_str());
+  std::fprintf(log, "written to %s/ (report.json; make demo also writes report.html)\n",
+               outDir.string().c_str());
+  if (args.json) std::printf("%s\n", io::dumpJson(report).c_str());
   return 0;
 }
 
@@ -312,6 +316,7 @@ Command addDemo(CLI::App& strand) {
   addInt(*app, "--warmup", args->warmup, "untimed frames first, per part and backend")->type_name("N");
   addInt(*app, "--flow-pairs", args->flowPairs, "timed flow pairs per backend")->type_name("N");
   app->add_flag("--no-blur", args->noBlur, "segment without the directional blur");
+  app->add_flag("--json", args->json, "also print report.json on stdout (the commentary goes to stderr)");
   addChannelOption(*app, args->channel);
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
