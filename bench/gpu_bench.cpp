@@ -231,7 +231,7 @@ Json targetSummary(const std::vector<CaseSpec>& cases, const Json& rows, bool qu
            {"best_device", nullptr}, {"met", nullptr}};
     double best = -1;
     for (const Json& r : rows) {
-      if (r["case"] != spec.id || !r.contains("frames_per_s") || r["device_type"] == "cpu") continue;
+      if (!r.contains("frames_per_s") || r["case"] != spec.id || r["device_type"] == "cpu") continue;
       const double fps = r["frames_per_s"].get<double>();
       if (fps > best) {
         best = fps;
@@ -367,8 +367,12 @@ int run(const Options& o) {
     try {
       backend = strand::createBackend({strand::toString(d.backend), "#" + std::to_string(d.index), false});
     } catch (const std::exception& e) {
-      doc["cases"].push_back(
-          {{"backend", strand::toString(d.backend)}, {"device", d.name}, {"error", e.what()}});
+      // The device was listed but cannot be opened: one row says why.
+      doc["cases"].push_back({{"case", "(device)"},
+                              {"backend", strand::toString(d.backend)},
+                              {"device", d.name},
+                              {"error", e.what()}});
+      writeJson(o.out, doc);
       failed = true;
       continue;
     }
