@@ -179,9 +179,14 @@ TEST_F(CliHelp, StageParametersAreDocumentedByTheRegistry) {
   for (const char* name : {"sigmas", "c"}) {
     const ParamDoc& p = param("frangi", name);
     const std::string line = helpLine(frangi, "--" + p.name);
-    EXPECT_NE(line.find("=" + p.defaultValue + " "), std::string::npos) << line;
+    // strand frangi's c defaults to auto (docs/segmentation.md); strand bench keeps the stage's.
+    const std::string shown = p.name == "c" ? "auto" : p.defaultValue;
+    EXPECT_NE(line.find("=" + shown + " "), std::string::npos) << line;
     EXPECT_NE(line.find(p.help), std::string::npos) << line;
   }
+  const ParamDoc& c = param("frangi", "c");
+  const std::string benchC = helpLine(run("bench --help").out, "--c");
+  EXPECT_NE(benchC.find("=" + c.defaultValue + " "), std::string::npos) << benchC;
   const ParamDoc& mode = param("directional_blur", "mode");
   const std::string modeLine = helpLine(frangi, "--blur-mode");
   EXPECT_NE(modeLine.find("=" + mode.defaultValue + " "), std::string::npos) << modeLine;

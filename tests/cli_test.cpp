@@ -53,6 +53,7 @@ TEST_F(Cli, FrangiOutputsReadBack) {
   FrangiParams p;
   p.sigmas = {1.5f, 2.5f};
   p.polarity = Polarity::Dark;
+  p.cAuto = true;  // strand frangi's default c
   auto be = cpu::create();
   const auto ref = segment(*be, io::toGrey(scene_), p);
   EXPECT_EQ(test::maxAbsDiff(io::fromMat(v), ref.vesselness), 0.0f);
@@ -69,6 +70,7 @@ TEST_F(Cli, BlurredDirectionIsWrittenWithBlur) {
   ASSERT_EQ(r.code, 0) << r.err;
   FrangiParams p;
   p.sigmas = {2.0f};
+  p.cAuto = true;  // strand frangi's default c
   auto be = cpu::create();
   const auto ref = segment(*be, io::toGrey(scene_), p, BlurParams{1.5f, BlurMode::Tensor});
   EXPECT_EQ(test::maxAbsDiff(io::readFloatTiffFile(path("d.tif")), ref.blurred), 0.0f);
@@ -80,9 +82,10 @@ TEST_F(Cli, SixteenBitAndColourInputs) {
   cv::imwrite(path("s16.png"), u16);
   ASSERT_EQ(run("frangi " + path("s16.png") + " " + path("a.tif") + " --backend cpu").code, 0);
   ASSERT_EQ(run("frangi " + path("scene.png") + " " + path("b.tif") + " --backend cpu").code, 0);
-  // 8-bit x 257 / 65535 == 8-bit / 255: identical results.
+  // 8-bit x 257 / 65535 == 8-bit / 255 up to float rounding: the same V, which
+  // (c = auto, the default) reaches ~0.9, to a few ulps.
   EXPECT_LT(test::maxAbsDiff(io::readFloatTiffFile(path("a.tif")), io::readFloatTiffFile(path("b.tif"))),
-            1e-9f);
+            2e-6f);
   cv::Mat bgr;
   cv::cvtColor(scene_, bgr, cv::COLOR_GRAY2BGR);
   cv::imwrite(path("c.png"), bgr);

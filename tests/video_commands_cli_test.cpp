@@ -171,7 +171,7 @@ TEST_F(VideoCommands, FrangiJsonLinesOnePerFramePlusSummary) {
   EXPECT_EQ(s["frames"], 4);
   EXPECT_EQ(s["sigmas"], io::Json::array({1.5}));
   EXPECT_EQ(s["beta"], 0.5);
-  EXPECT_EQ(s["c"], 15.0);
+  EXPECT_EQ(s["c"], "auto");  // strand frangi's default
   EXPECT_EQ(s["polarity"], "bright");
   EXPECT_TRUE(s["blur"].is_null());
   EXPECT_EQ(s["backend"], "cpu");
@@ -206,7 +206,7 @@ TEST_F(VideoCommands, NearZeroVesselnessWarnsToTryCAuto) {
   cv::Mat faint(48, 64, CV_8U, cv::Scalar(100));
   cv::line(faint, {10, 0}, {30, 47}, cv::Scalar(101), 3);
   cv::imwrite(path("faint.png"), faint);
-  const CliRun r = run("frangi " + path("faint.png") + " " + path("v.tif") + " --backend cpu");
+  const CliRun r = run("frangi " + path("faint.png") + " " + path("v.tif") + " --backend cpu --c 15");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: max V is"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--c auto"), std::string::npos) << r.err;
@@ -266,4 +266,97 @@ TEST_F(VideoCommands, BadSequenceInputIsOneLineExitTwo) {
   expectBadInput("flow " + path("seq/f0.png") + " " + path("flows"), "two frames");
   expectBadInput("flow " + path("seq") + " " + path("flows") + " --frames 1", "two frames");
   expectBadInput("flow " + path("seq") + " " + path("flows") + " --visualize " + path("w.png"), "--overlay");
+}
+
+TEST_F(VideoCommands, FrangiCDefaultsToAuto) {
+  // Without --c, c = max(S)/2 per scale: the line's V reaches the upper part
+  // of [0, 1]. With the stage's own default, --c 15, the same line gives V
+  // far below 1e-3 and the warning.
+  const std::string in = path("seq/f0.png");
+  const CliRun byDefault = run("frangi " + in + " " + path("a.tif") + " --backend cpu --json");
+  const CliRun fixed = run("frangi " + in + " " + path("f.tif") + " --backend cpu --json --c 15");
+  const CliRun automatic = run("frangi " + in + " " + path("b.tif") + " --backend cpu --json --c auto");
+  ASSERT_EQ(byDefault.code, 0) << byDefault.err;
+  ASSERT_EQ(fixed.code, 0) << fixed.err;
+  ASSERT_EQ(automatic.code, 0) << automatic.err;
+  const io::Json d = io::Json::parse(byDefault.out), f = io::Json::parse(fixed.out);
+  EXPECT_EQ(d["c"], "auto");
+  EXPECT_EQ(f["c"], 15.0);
+  EXPECT_GT(d["v"]["max"].get<double>(), 0.3) << byDefault.out;
+  EXPECT_LT(f["v"]["max"].get<double>(), 1e-3) << fixed.out;
+  EXPECT_EQ(byDefault.err, "");
+  EXPECT_NE(fixed.err.find("warning: max V is"), std::string::npos) << fixed.err;
+  // The default is --c auto itself, to the bit.
+  EXPECT_EQ(test::maxAbsDiff(io::readFloatTiffFile(path("a.tif")), io::readFloatTiffFile(path("b.tif"))),
+            0.0f);
+  // --help says so.
+  const CliRun help = run("frangi --help");
+  EXPECT_NE(help.out.find("--c C|auto=auto"), std::string::npos) << help.out;
+}
+
+TEST_F(VideoCommands, FrangiDirectionComponentsReadBackWithCvImread) {
+  const CliRun r =
+      run("frangi " + path("seq/f1.png") + " " + path("v.tif") + " --backend cpu --direction " +
+          path("d.tif") + " --direction-x " + path("dx.tif") + " --direction-y " + path("dy.tif"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Image d = io::readFloatTiffFile(path("d.tif"));
+  ASSERT_EQ(d.channels(), 2);
+  for (int c = 0; c < 2; ++c) {
+    const cv::Mat m = cv::imread(path(c == 0 ? "dx.tif" : "dy.tif"), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(m.empty()) << "cv::imread cannot read component " << c;
+    ASSERT_EQ(m.type(), CV_32FC1);
+    ASSERT_EQ(m.size(), cv::Size(64, 48));
+    double worst = 0, largest = 0;
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 64; ++x) {
+        worst = std::max(worst, static_cast<double>(std::abs(m.at<float>(y, x) - d.at(x, y, c))));
+        largest = std::max(largest, static_cast<double>(std::abs(d.at(x, y, c))));
+      }
+    EXPECT_EQ(worst, 0.0) << "component " << c;
+    EXPECT_GT(largest, 0.1) << "component " << c << " is not all zero";
+  }
+  // A sequence: folders of frame_NNNNNN_direction_x.tif and _y.tif.
+  const CliRun q = run("frangi " + path("seq") + " " + path("out") + " --backend cpu --quiet --direction-x " +
+                       path("dirs") + " --direction-y " + path("dirs"));
+  ASSERT_EQ(q.code, 0) << q.err;
+  EXPECT_EQ(filesIn(dir_ / "dirs", "_direction_x.tif"), 4u);
+  EXPECT_EQ(filesIn(dir_ / "dirs", "_direction_y.tif"), 4u);
+  EXPECT_EQ(cv::imread(path("dirs/frame_000002_direction_y.tif"), cv::IMREAD_UNCHANGED).type(), CV_32FC1);
+  expectBadInput("frangi " + path("seq/f1.png") + " " + path("v.tif") + " --direction-x " + path("dx.tif"),
+                 "--direction-y");
+  expectBadInput("frangi " + path("seq/f1.png") + " " + path("v.tif") + " --direction-x " + path("dx.png") +
+                     " --direction-y " + path("dy.tif"),
+                 ".tif");
+}
+
+namespace {
+
+double videoFps(const std::string& path) {
+  cv::VideoCapture cap(path);
+  return cap.isOpened() ? cap.get(cv::CAP_PROP_FPS) : -1;
+}
+
+}  // namespace
+
+TEST_F(VideoCommands, OverlayVideoFollowsTheSourceFps) {
+  REQUIRE_VIDEO();
+  ASSERT_NEAR(videoFps(video_), 25.0, 1e-6);
+  const std::string frangi = "frangi " + video_ + " --no-images --backend cpu --quiet --overlay ";
+  ASSERT_EQ(run(frangi + path("a.avi")).code, 0);
+  EXPECT_NEAR(videoFps(path("a.avi")), 25.0, 1e-6);
+  // --fps is the overlay's rate when given.
+  ASSERT_EQ(run(frangi + path("b.avi") + " --fps 10").code, 0);
+  EXPECT_NEAR(videoFps(path("b.avi")), 10.0, 1e-6);
+  // Every second frame: half the rate, so the overlay lasts as long as the source.
+  ASSERT_EQ(run(frangi + path("c.avi") + " --step 2").code, 0);
+  EXPECT_NEAR(videoFps(path("c.avi")), 12.5, 1e-6);
+  EXPECT_EQ(videoFrames(path("c.avi")), 2);
+  const CliRun flow =
+      run("flow " + video_ + " --no-images --backend cpu --quiet --levels 2 --overlay " + path("w.avi"));
+  ASSERT_EQ(flow.code, 0) << flow.err;
+  EXPECT_NEAR(videoFps(path("w.avi")), 25.0, 1e-6);
+  // Image sequences have no rate of their own: --fps, else 30.
+  ASSERT_EQ(
+      run("frangi " + path("seq") + " --no-images --backend cpu --quiet --overlay " + path("s.avi")).code, 0);
+  EXPECT_NEAR(videoFps(path("s.avi")), 30.0, 1e-6);
 }

@@ -61,7 +61,9 @@ void addFrangiOptions(CLI::App& app, FrangiOptions& options) {
       ->type_name("a,b,...")
       ->group(group);
   documented(addFloat(app, "--beta", options.beta, ""), "frangi", "beta")->type_name("B")->group(group);
-  documented(addText(app, "--c", options.c, ""), "frangi", "c")->type_name("C|auto")->group(group);
+  CLI::Option* c =
+      documented(addText(app, "--c", options.c, ""), "frangi", "c")->type_name("C|auto")->group(group);
+  if (options.cAutoByDefault) c->default_str("auto");
   const ParamDoc& polarity = stageParam("frangi", "polarity");
   app.add_flag("--bright", options.bright,
                "polarity: " + polarity.help + " (default: " + polarity.defaultValue + ")")
@@ -82,6 +84,8 @@ FrangiParams FrangiOptions::params() const {
     } else {
       p.c = parseFloat(*c, "--c");
     }
+  } else {
+    p.cAuto = cAutoByDefault;
   }
   require(!(bright && dark), ErrorCode::InvalidArgument, "frangi",
           "give either --bright or --dark, not both");
@@ -148,6 +152,22 @@ FlowParams FlowOptions::params() const {
   return p;
 }
 
+io::Json flowParamsJson(const FlowParams& p) {
+  io::Json j;
+  j["alpha"] = io::jsonFloat(p.alpha);
+  j["gamma"] = io::jsonFloat(p.gamma);
+  j["scale"] = io::jsonFloat(p.eta);
+  j["levels"] = p.levels;
+  j["min_size"] = p.minLevelSize;
+  j["outer"] = p.outerIterations;
+  j["inner"] = p.innerIterations;
+  j["solver"] = p.sorIterations;
+  j["omega"] = io::jsonFloat(p.omega);
+  j["presmooth"] = io::jsonFloat(p.presmooth);
+  j["border"] = p.border == FlowBorder::Clamp ? "clamp" : "mirror";
+  return j;
+}
+
 void addSequenceOptions(CLI::App& app, SequenceOptions& options, const std::string& overlayHelp) {
   const std::string group = "Sequences (INPUT: image, folder, 'glob*.png', video, camera:N)";
   addInt(app, "--start", options.start, "first frame index (0-based, default 0)")
@@ -158,7 +178,8 @@ void addSequenceOptions(CLI::App& app, SequenceOptions& options, const std::stri
       ->group(group);
   addInt(app, "--step", options.step, "take every N-th frame (default 1)")->type_name("N")->group(group);
   addFloat(app, "--fps", options.fps,
-           "timestamps when the input has none (image sequences), and the overlay video's rate (default 30)")
+           "timestamps when the input has none (image sequences), and the overlay video's rate (default: "
+           "the source's rate / --step; 30 for images)")
       ->type_name("FPS")
       ->group(group);
   addText(app, "--overlay", options.overlay, overlayHelp)->type_name("OUT")->group(group);
@@ -184,8 +205,9 @@ io::SourceOptions SequenceOptions::source() const {
   return o;
 }
 
-double SequenceOptions::overlayFps() const {
-  return fps ? *fps : io::kDefaultFps;
+double SequenceOptions::overlayFps(const io::SourceInfo& source) const {
+  if (fps) return *fps;
+  return source.fps / (step && *step > 0 ? *step : 1);
 }
 
 bool isSingleImageInput(const std::string& input) {

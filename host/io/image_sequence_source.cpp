@@ -26,7 +26,8 @@ SourceInfo sequenceInfo(const std::vector<std::string>& files, std::string name,
                 " but the " + toString(kind) + " ends at frame " + std::to_string(n - 1) + " (" +
                 std::to_string(n) + " files)");
   const int available = (n - 1 - range.start) / range.step + 1;
-  return SourceInfo{std::move(name), kind, range.count ? *range.count : available};
+  return SourceInfo{std::move(name), kind, range.count ? *range.count : available,
+                    options.fps > 0 ? options.fps : kDefaultFps};
 }
 
 }  // namespace

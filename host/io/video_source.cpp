@@ -26,6 +26,13 @@ double fallbackFps(const cv::VideoCapture& capture, const SourceOptions& options
   return std::isfinite(nominal) && nominal > 0 ? nominal : kDefaultFps;
 }
 
+// The rate the source was recorded at: the container's when it has one.
+double sourceFps(const cv::VideoCapture& capture, const SourceOptions& options) {
+  const double nominal = capture.get(cv::CAP_PROP_FPS);
+  if (std::isfinite(nominal) && nominal > 0) return nominal;
+  return options.fps > 0 ? options.fps : kDefaultFps;
+}
+
 }  // namespace
 
 VideoSource::VideoSource(Opened, std::unique_ptr<cv::VideoCapture> capture, SourceInfo info,
@@ -54,7 +61,8 @@ std::unique_ptr<VideoSource> VideoSource::openFile(const std::string& path, cons
   require(opened && capture->isOpened(), ErrorCode::Io, path,
           std::string("cannot open video (OpenCV's ") + (ffmpeg ? "FFmpeg backend" : "video backends") +
               " cannot read it: not a video, an unsupported codec, or a damaged file)");
-  SourceInfo info{path, InputKind::Video, expectedFrames(*capture, options.range, false)};
+  SourceInfo info{path, InputKind::Video, expectedFrames(*capture, options.range, false),
+                  sourceFps(*capture, options)};
   const double fps = fallbackFps(*capture, options);
   return std::make_unique<VideoSource>(Opened{}, std::move(capture), std::move(info), options, fps);
 }
@@ -72,7 +80,8 @@ std::unique_ptr<VideoSource> VideoSource::openCamera(int index, const SourceOpti
   }
   require(opened && capture->isOpened(), ErrorCode::Io, name,
           "cannot open camera " + std::to_string(index) + " (no such device, or it is busy or not readable)");
-  SourceInfo info{name, InputKind::Camera, expectedFrames(*capture, options.range, true)};
+  SourceInfo info{name, InputKind::Camera, expectedFrames(*capture, options.range, true),
+                  sourceFps(*capture, options)};
   const double fps = fallbackFps(*capture, options);
   return std::make_unique<VideoSource>(Opened{}, std::move(capture), std::move(info), options, fps);
 }

@@ -39,17 +39,7 @@ io::Json parametersJson(const FlowParams& p, const Backend& backend, const std::
   j["input"] = input;
   j["backend"] = toString(backend.kind());
   j["device"] = backend.info().name;
-  j["alpha"] = io::jsonFloat(p.alpha);
-  j["gamma"] = io::jsonFloat(p.gamma);
-  j["scale"] = io::jsonFloat(p.eta);
-  j["levels"] = p.levels;
-  j["min_size"] = p.minLevelSize;
-  j["outer"] = p.outerIterations;
-  j["inner"] = p.innerIterations;
-  j["solver"] = p.sorIterations;
-  j["omega"] = io::jsonFloat(p.omega);
-  j["presmooth"] = io::jsonFloat(p.presmooth);
-  j["border"] = p.border == FlowBorder::Clamp ? "clamp" : "mirror";
+  j.update(flowParamsJson(p));
   return j;
 }
 
@@ -77,7 +67,8 @@ int runFlowSequence(const FlowArgs& args) {
   if (images) io::ensureOutputFolder(*outDir, "OUTDIR");
   auto source = io::openSource(input, seq.source());
   std::unique_ptr<io::PictureSink> overlay;
-  if (seq.overlay) overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(), "flow", "--overlay");
+  if (seq.overlay)
+    overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(source->info()), "flow", "--overlay");
   auto backend = openBackend(args.device);
 
   PipelineOptions options;

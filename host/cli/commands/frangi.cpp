@@ -23,7 +23,7 @@ namespace {
 constexpr float kNearZeroV = 1e-3f;
 
 struct FrangiArgs {
-  std::optional<std::string> input, output, direction, scaleOut;
+  std::optional<std::string> input, output, direction, directionX, directionY, scaleOut;
   DeviceRequest device;
   FrangiOptions frangi;
   BlurOptions blur;
@@ -63,6 +63,22 @@ void printStats(const ValueStats& v, const char* note) {
               static_cast<double>(v.max), static_cast<double>(v.p50), static_cast<double>(v.p99), note);
 }
 
+// One channel of the direction field: OpenCV reads 1-channel float TIFFs
+// back (cv::imread IMREAD_UNCHANGED) but not 2-channel ones, and a 3-channel
+// one comes back in BGR order, so --direction-x/-y write one file each.
+Image component(const Image& field, int c) {
+  Image out(field.width(), field.height(), 1);
+  for (int y = 0; y < field.height(); ++y)
+    for (int x = 0; x < field.width(); ++x) out.at(x, y) = field.at(x, y, c);
+  return out;
+}
+
+void requireBothComponents(const FrangiArgs& args) {
+  require(args.directionX.has_value() == args.directionY.has_value(), ErrorCode::InvalidArgument,
+          args.directionX ? "--direction-x" : "--direction-y",
+          "give --direction-x and --direction-y together (the two components of V')");
+}
+
 void requireTiff(const std::optional<std::string>& out) {
   if (!out) return;
   const auto dot = out->find_last_of('.');
@@ -84,11 +100,13 @@ int runFrangiImage(const FrangiArgs& args) {
   // Check the outputs before the work, so a typo costs nothing.
   requireTiff(args.output);
   requireTiff(args.direction);
+  requireTiff(args.directionX);
+  requireTiff(args.directionY);
   requireTiff(args.scaleOut);
   std::unique_ptr<io::PictureSink> overlayVideo;
   if (args.sequence.overlay && io::isVideoPath(*args.sequence.overlay))
     overlayVideo =
-        io::openPictureSink(*args.sequence.overlay, args.sequence.overlayFps(), "overlay", "--overlay");
+        io::openPictureSink(*args.sequence.overlay, args.sequence.overlayFps({}), "overlay", "--overlay");
   const Image img = io::readGrey(input, grey);
   params.validate(img.width(), img.height());
   if (blur) blur->validate(img.width(), img.height());
@@ -98,6 +116,10 @@ int runFrangiImage(const FrangiArgs& args) {
   if (args.output && !args.sequence.noImages) {
     io::writeFloatTiff(*args.output, r.vesselness);
     if (args.direction) io::writeFloatTiff(*args.direction, direction);
+    if (args.directionX) {
+      io::writeFloatTiff(*args.directionX, component(direction, 0));
+      io::writeFloatTiff(*args.directionY, component(direction, 1));
+    }
     if (args.scaleOut) io::writeFloatTiff(*args.scaleOut, r.scale);
   }
   if (args.sequence.overlay) {
@@ -146,20 +168,23 @@ int runFrangiSequence(const FrangiArgs& args) {
   const bool images = !seq.noImages;
   // The outputs before the work: a bad path costs nothing.
   if (images) {
-    for (const auto& out : {args.output, args.direction, args.scaleOut}) {
+    for (const auto& out : {args.output, args.direction, args.directionX, args.directionY, args.scaleOut}) {
       require(!out || fs::path(*out).extension() != ".tif", ErrorCode::InvalidArgument, *out,
               "for a sequence (" + input + ") the outputs are folders, not .tif files");
     }
     io::ensureOutputFolder(*args.output, "OUTPUT");
     if (args.direction) io::ensureOutputFolder(*args.direction, "--direction");
+    if (args.directionX) io::ensureOutputFolder(*args.directionX, "--direction-x");
+    if (args.directionY) io::ensureOutputFolder(*args.directionY, "--direction-y");
     if (args.scaleOut) io::ensureOutputFolder(*args.scaleOut, "--scale-out");
   }
   auto source = io::openSource(input, seq.source());
   std::unique_ptr<io::PictureSink> overlay;
-  if (seq.overlay) overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(), "overlay", "--overlay");
+  if (seq.overlay)
+    overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(source->info()), "overlay", "--overlay");
   auto backend = openBackend(args.device);
 
-  const bool wantDirection = overlay || (images && args.direction);
+  const bool wantDirection = overlay || (images && (args.direction || args.directionX));
   PipelineOptions options;
   options.framesInFlight = 2;
   options.warmupFrames = 0;
@@ -181,6 +206,11 @@ int runFrangiSequence(const FrangiArgs& args) {
       io::writeFloatTiff(file(*args.output, f.index, "vesselness"), v);
       if (args.direction)
         io::writeFloatTiff(file(*args.direction, f.index, "direction"), r.outputs.at(options.readback[1]));
+      if (args.directionX) {
+        const Image& d = r.outputs.at(options.readback[1]);
+        io::writeFloatTiff(file(*args.directionX, f.index, "direction_x"), component(d, 0));
+        io::writeFloatTiff(file(*args.directionY, f.index, "direction_y"), component(d, 1));
+      }
       if (args.scaleOut) io::writeFloatTiff(file(*args.scaleOut, f.index, "scale"), r.outputs.at("scale"));
     }
     if (overlay) overlay->write(io::ridgeOverlay(f.grey, r.outputs.at(options.readback[1])), f.index);
@@ -243,6 +273,7 @@ int runFrangiSequence(const FrangiArgs& args) {
 int runFrangi(const FrangiArgs& args) {
   require(args.input && (args.output || args.sequence.noImages), ErrorCode::InvalidArgument, "frangi",
           "expected INPUT and OUTPUT (strand frangi INPUT OUTPUT.tif [options])");
+  requireBothComponents(args);
   if (isSingleImageInput(*args.input)) return runFrangiImage(args);
   return runFrangiSequence(args);
 }
@@ -262,12 +293,21 @@ Command addFrangi(CLI::App& strand) {
           "frame_NNNNNN_vesselness.tif")
       ->type_name("");
   addBackendOptions(*app, args->device);
+  args->frangi.cAutoByDefault = true;  // why: docs/segmentation.md, "A note on c"
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
   addChannelOption(*app, args->channel);
   addText(*app, "--direction", args->direction,
-          "write the direction V' (the blurred field with --blur) as a 2-channel float TIFF; for a sequence "
-          "a folder of frame_NNNNNN_direction.tif")
+          "write the direction V' (the blurred field with --blur) as a 2-channel float TIFF (libtiff, "
+          "tifffile; not cv::imread); for a sequence a folder of frame_NNNNNN_direction.tif")
+      ->type_name("FILE.tif|DIR");
+  addText(*app, "--direction-x", args->directionX,
+          "write the x component of V' as a 1-channel float TIFF that cv::imread reads (needs "
+          "--direction-y); for a sequence a folder of frame_NNNNNN_direction_x.tif")
+      ->type_name("FILE.tif|DIR");
+  addText(*app, "--direction-y", args->directionY,
+          "the y component of V' (image rows, down), as --direction-x; for a sequence "
+          "frame_NNNNNN_direction_y.tif")
       ->type_name("FILE.tif|DIR");
   addText(*app, "--scale-out", args->scaleOut,
           "write the winning scale per pixel as a float TIFF; for a sequence a folder of "

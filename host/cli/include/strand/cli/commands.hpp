@@ -12,6 +12,7 @@
 #include "strand/directional_blur.hpp"
 #include "strand/frangi.hpp"
 #include "strand/io/frame_source.hpp"
+#include "strand/io/json.hpp"
 #include "strand/optical_flow.hpp"
 
 namespace strand::cli {
@@ -51,6 +52,9 @@ struct FrangiOptions {
   std::optional<std::string> sigmas, c;
   float beta = FrangiParams{}.beta;
   bool bright = false, dark = false;
+  // Without --c: c = auto when set (strand frangi, docs/segmentation.md
+  // says why), else the stage's default c (strand bench keeps comparable timings).
+  bool cAutoByDefault = false;
   // Rejects conflicting options, then FrangiParams::validate().
   FrangiParams params() const;
 };
@@ -74,6 +78,10 @@ struct FlowOptions {
   FlowParams params() const;
 };
 void addFlowOptions(CLI::App& app, FlowOptions& options);
+// The flow parameters for the JSON outputs, named after their options:
+// alpha, gamma, scale, levels, min_size, outer, inner, solver, omega,
+// presmooth, border.
+io::Json flowParamsJson(const FlowParams& params);
 
 // What a command that takes a sequence reads and writes:
 // --start, --frames, --step, --fps (io::FrameRange and the timestamp
@@ -86,8 +94,9 @@ struct SequenceOptions {
   bool json = false, noImages = false, quiet = false;
   // The source options, validated.
   io::SourceOptions source() const;
-  // The overlay video's frame rate: --fps, else io::kDefaultFps.
-  double overlayFps() const;
+  // The overlay video's frame rate: --fps, else the source's rate divided
+  // by --step, so the overlay plays at the speed of the source.
+  double overlayFps(const io::SourceInfo& source) const;
 };
 void addSequenceOptions(CLI::App& app, SequenceOptions& options, const std::string& overlayHelp);
 

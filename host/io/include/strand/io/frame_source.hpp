@@ -51,6 +51,12 @@ struct SourceInfo {
   // and ETA): exact for images and sequences, the container's estimate for
   // videos, unset for an unbounded camera or a video without a frame count.
   std::optional<int> frames;
+  // The source's frame rate (frames per second of source indices): a
+  // video's or camera's nominal rate (CAP_PROP_FPS) when it reports one,
+  // else SourceOptions::fps when given, else kDefaultFps. What a picture
+  // stream of the results (an overlay video) plays at to keep the source's
+  // speed.
+  double fps = kDefaultFps;
 };
 
 class FrameSource {
