@@ -11,13 +11,18 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include "strand/eval/synthetic_motion.hpp"
 #include "strand/io/json.hpp"
+#include "strand/io/output_folder.hpp"
 #include "strand/motion/affine_motion.hpp"
 #include "strand/motion/label_mask.hpp"
+#include "strand/motion/motion_segmentation.hpp"
+#include "strand/optical_flow.hpp"
 #include "support/cli_fixture.hpp"
 #include "support/test_support.hpp"
 
@@ -87,7 +92,19 @@ class MotionCli : public test::CliFixture {
     cv::imwrite(path("f1.png"), to16(f1));
     cv::imwrite(path("f2.png"), to16(f2));
     cv::imwrite(path("small.png"), to16(f1(cv::Rect(0, 0, 64, 48))));
+    // A short sequence: each frame is the one before moved by the same
+    // flow, so every pair has the tissue motion and the band sliding along
+    // itself (the band stays where it is; its texture moves).
+    fs::create_directories(dir_ / "seq");
+    cv::Mat frame = full;
+    for (int k = 0; k < kSequenceFrames; ++k) {
+      cv::imwrite(path("seq/f" + std::to_string(k) + ".png"), to16(frame(crop)));
+      cv::Mat next;
+      cv::remap(frame, next, mapx, mapy, cv::INTER_CUBIC, cv::BORDER_REFLECT);
+      frame = next;
+    }
   }
+  static constexpr int kSequenceFrames = 4;
   // The base class's check, for motion-segment's arguments.
   void expectBadInput(const std::string& args, const std::string& mention) const {
     CliFixture::expectBadInput("motion-segment " + args, mention);
@@ -177,4 +194,121 @@ TEST_F(MotionCli, BadInputGivesExitCode2AndOneLine) {
                  "previous mask");
   expectBadInput(f1 + " " + f2 + " " + m + " --flow-out f.flo", "--flow-out");
   expectBadInput(f1 + " " + f2 + " " + m + " --scale 1.5", "eta");
+}
+
+namespace {
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+std::size_t filesIn(const fs::path& dir, const std::string& suffix) {
+  if (!fs::is_directory(dir)) return 0;
+  std::size_t n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    n +=
+        name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST_F(MotionCli, SegmentsEveryPairOfASequence) {
+  const std::string dir = std::to_string(direction_.x()) + "," + std::to_string(direction_.y());
+  const CliRun r = run("motion-segment " + path("seq") + " " + path("masks") + " --direction " + dir +
+                       " --backend cpu --json --quiet --overlay " + path("ov"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const int pairs = kSequenceFrames - 1;
+  // One mask and one overlay per pair, named by the pair's first frame.
+  EXPECT_EQ(filesIn(dir_ / "masks", "_mask.png"), static_cast<std::size_t>(pairs));
+  EXPECT_TRUE(fs::exists(path("masks/frame_000000_mask.png")));
+  EXPECT_FALSE(fs::exists(path("masks/frame_000003_mask.png")));
+  ASSERT_EQ(filesIn(dir_ / "ov", "_motion.png"), static_cast<std::size_t>(pairs));
+  const auto out = lines(r.out);
+  ASSERT_EQ(out.size(), static_cast<std::size_t>(pairs + 1)) << r.out;
+  for (int k = 0; k < pairs; ++k) {
+    const io::Json j = io::Json::parse(out[static_cast<std::size_t>(k)]);
+    EXPECT_EQ(j["record"], "pair");
+    EXPECT_EQ(j["frame"], k);
+    EXPECT_EQ(j["next"], k + 1);
+    EXPECT_NEAR(j["timestamp_ms"].get<double>(), k * 1000.0 / 30.0, 1e-6);
+    ASSERT_EQ(j["detected"], true) << out[static_cast<std::size_t>(k)];
+    EXPECT_EQ(j["status"], "ok");
+    const LabelMask mask = readMaskPicture(path("masks/" + io::frameFileName(k, "mask", ".png")));
+    EXPECT_EQ(j["area"].get<std::size_t>(), mask.count());
+    // The band is where the single-pair test finds it, in every pair (the
+    // same bounds as there, a little looser for the frames warped twice or
+    // three times).
+    EXPECT_GE(intersectionOverUnion(mask, truth_), 0.5) << "pair " << k;
+    const Eigen::Vector2d tip(j["tip"][0].get<double>(), j["tip"][1].get<double>());
+    EXPECT_LT((tip - tip_).norm(), 6.0) << "pair " << k;
+    const Eigen::Vector2d d(j["direction"][0].get<double>(), j["direction"][1].get<double>());
+    EXPECT_GT(d.dot(direction_), 0.99) << "pair " << k;
+    EXPECT_NEAR(j["angle_deg"].get<double>(), std::atan2(direction_.y(), direction_.x()) * 180 / 3.14159265,
+                3.0);
+    EXPECT_EQ(j["affine"]["a"].size(), 6u);
+    for (const char* stage : {"optical_flow", "affine", "segmentation", "axis"})
+      EXPECT_TRUE(j["ms"].contains(stage)) << stage << ": " << out[static_cast<std::size_t>(k)];
+  }
+  const io::Json s = io::Json::parse(out.back());
+  EXPECT_EQ(s["record"], "summary");
+  EXPECT_EQ(s["pairs"], pairs);
+  EXPECT_EQ(s["detected"], pairs);
+  EXPECT_EQ(s["width"], 128);
+  EXPECT_EQ(s["height"], 96);
+  EXPECT_EQ(s["backend"], "cpu");
+  EXPECT_EQ(s["input"], path("seq"));
+  EXPECT_EQ(s["flow"]["alpha"], io::jsonFloat(FlowParams{}.alpha));
+  EXPECT_EQ(s["flow"]["levels"], FlowParams{}.levels);
+  EXPECT_EQ(s["segmentation"]["mode"], "directed");
+  EXPECT_EQ(s["segmentation"]["lambda"], MotionSegmentationParams{}.lambda);
+  EXPECT_EQ(s["segmentation"]["alpha"], MotionSegmentationParams{}.alpha);
+  // The overlay draws on the grey frame: the outline is green.
+  const cv::Mat ov = cv::imread(path("ov/frame_000001_motion.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(ov.type(), CV_8UC3);
+  EXPECT_EQ(ov.size(), cv::Size(128, 96));
+  cv::Mat channels[3];
+  cv::split(ov, channels);
+  EXPECT_GT(cv::norm(channels[1], channels[2], cv::NORM_INF), 100.0);
+}
+
+TEST_F(MotionCli, SequenceOverlayVideoPlaysAtTheSourceRate) {
+  // An 8-bit MJPG video of the sequence at 20 fps.
+  cv::VideoWriter writer(path("clip.avi"), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 20.0, {128, 96});
+  if (!writer.isOpened()) GTEST_SKIP() << "this OpenCV build cannot write an MJPG .avi";
+  for (int k = 0; k < kSequenceFrames; ++k) {
+    cv::Mat m = cv::imread(path("seq/f" + std::to_string(k) + ".png"), cv::IMREAD_UNCHANGED), m8, bgr;
+    m.convertTo(m8, CV_8U, 1.0 / 257);
+    cv::cvtColor(m8, bgr, cv::COLOR_GRAY2BGR);
+    writer.write(bgr);
+  }
+  writer.release();
+  const CliRun r = run("motion-segment " + path("clip.avi") +
+                       " --no-images --backend cpu --quiet --levels 2 " + "--overlay " + path("ov.avi"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(std::to_string(kSequenceFrames - 1) + " pairs, 128x96"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(path("masks")));
+  cv::VideoCapture cap(path("ov.avi"));
+  ASSERT_TRUE(cap.isOpened());
+  EXPECT_NEAR(cap.get(cv::CAP_PROP_FPS), 20.0, 1e-6);
+  int n = 0;
+  for (cv::Mat m; cap.read(m);) ++n;
+  EXPECT_EQ(n, kSequenceFrames - 1);
+}
+
+TEST_F(MotionCli, SequenceBadInputGivesExitCode2AndOneLine) {
+  const std::string seq = path("seq");
+  expectBadInput(seq, "INPUT OUTDIR");
+  expectBadInput(seq + " " + path("m") + " --frames 1 --backend cpu", "two frames");
+  expectBadInput(seq + " " + path("m") + " --flow-out f.tif", "folders");
+  expectBadInput(path("f1.png") + " --no-images", "two frames");
+  expectBadInput(seq + " " + path("m") + " --previous " + path("small.png") + " --backend cpu",
+                 "previous mask");
 }
