@@ -169,7 +169,8 @@ int runFrangiSequence(const FrangiArgs& args) {
   // The outputs before the work: a bad path costs nothing.
   if (images) {
     for (const auto& out : {args.output, args.direction, args.directionX, args.directionY, args.scaleOut}) {
-      require(!out || fs::path(*out).extension() != ".tif", ErrorCode::InvalidArgument, *out,
+      if (!out) continue;
+      require(fs::path(*out).extension() != ".tif", ErrorCode::InvalidArgument, *out,
               "for a sequence (" + input + ") the outputs are folders, not .tif files");
     }
     io::ensureOutputFolder(*args.output, "OUTPUT");

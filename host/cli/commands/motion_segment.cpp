@@ -353,7 +353,8 @@ int runMotionSegmentSequence(const MotionSegmentArgs& args) {
         height = g.height();
         flowParams.validate(width, height);
         require(previous.empty() || (previous.width() == width && previous.height() == height),
-                ErrorCode::InvalidImage, *args.previous, "previous mask must have the frames' size");
+                ErrorCode::InvalidImage, args.previous.value_or("--previous"),
+                "previous mask must have the frames' size");
         pipeline = std::make_unique<Pipeline>(*backend, width, height, options);
         pipeline->add(makeOpticalFlowStage(flowParams));
       }
