@@ -305,8 +305,9 @@ Command addDemo(CLI::App& strand) {
       "demo",
       "the whole system on a generated endoscope clip (or --input): segmentation and flow on every "
       "backend, checked against the cpu, with pictures, videos and report.json (defaults: sigmas 1.5,2,3, "
-      "dark, blur 1.5 sign)");
+      "dark, c auto, blur 1.5 sign)");
   auto args = std::make_shared<DemoArgs>();
+  args->frangi.cAutoByDefault = true;  // as strand frangi: docs/segmentation.md, "A note on c"
   addText(*app, "--input", args->input,
           "frames to run on: an image, folder, glob, video or camera:N (default: a generated suture clip)")
       ->type_name("INPUT");
