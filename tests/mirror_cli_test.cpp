@@ -15,6 +15,7 @@
 
 #include "strand/eval/synthetic_target.hpp"
 #include "strand/geometry/mirror_calibration.hpp"
+#include "strand/geometry/mirror_side.hpp"
 #include "strand/geometry/rig_io.hpp"
 
 using namespace strand;
@@ -138,4 +139,59 @@ TEST_F(MirrorCalibrateCli, BadInputIsAOneLineError) {
                  "'K'");
   expectBadInput(base + " --image " + path("frame.png") + " --nominal-phi 40", "--nominal-distance");
   expectBadInput(base + " --image " + path("missing.png"), "no such file");
+}
+
+// The frame has the mirror on the right: told it is on the left, the
+// command finds the "mirror" pattern nearer than the "direct" one, which a
+// mirror image never is, and says which side it should be.
+TEST_F(MirrorCalibrateCli, WrongMirrorSideIsDetected) {
+  const std::string base = "calibrate-mirror --camera " + path("cam.yml") + " --image " + path("frame.png") +
+                           " --grid 8x6 --spacing 30 --out " + path("mirror.yml");
+  expectBadInput(base + " --mirror-side left", "try --mirror-side right");
+  expectBadInput(base + " --mirror-side left", "farther");
+  expectBadInput(base + " --direct-region 960,0,960,1080 --mirror-region 0,0,960,1080",
+                 "swap --direct-region and --mirror-region");
+  EXPECT_FALSE(fs::exists(path("mirror.yml")));
+  std::string out, err;
+  ASSERT_EQ(run(base + " --mirror-side right", &out, &err), 0) << out << err;
+  EXPECT_NE(out.find("sides agree"), std::string::npos) << out;
+}
+
+TEST_F(MirrorCalibrateCli, EmptyDetectionNamesPatternGridAndRegion) {
+  cv::imwrite(path("direct_only.png"), frame().directOnly);
+  const std::string base = "calibrate-mirror --camera " + path("cam.yml") + " --image " +
+                           path("direct_only.png") + " --grid 8x6 --spacing 30 --out " + path("mirror.yml");
+  expectBadInput(base, "mirror region 960,0,960,1080: too few pattern detections: no circles 8x6 grid found");
+  // With the sides swapped the direct region is the empty one, and the
+  // pattern is in the other region.
+  expectBadInput(base + " --mirror-side left", "direct region 960,0,960,1080");
+  expectBadInput(base + " --mirror-side left", "found in the mirror region 0,0,960,1080");
+  expectBadInput(base + " --mirror-side left", "try --mirror-side right");
+}
+
+TEST(MirrorSide, TheMirrorViewIsTheFartherOne) {
+  const Frame& f = frame();
+  const ViewRegions regions = defaultRegions(f.image.size(), true);
+  const SplitFrame split = splitCatadioptric(f.image, regions);
+  std::vector<Eigen::Vector2d> direct, mirrored;
+  std::string why;
+  ASSERT_TRUE(detectPattern(split.direct, f.grid, &direct, &why)) << why;
+  ASSERT_TRUE(detectPattern(split.mirror, f.grid, &mirrored, &why)) << why;
+  for (auto& p : direct) p = directToFrame(split, p);
+  for (auto& p : mirrored) p = mirrorToFrame(split, p);
+  const MirrorSideCheck right = checkMirrorSide(f.camera, f.grid, direct, mirrored);
+  const MirrorSideCheck swapped = checkMirrorSide(f.camera, f.grid, mirrored, direct);
+  std::printf("pattern distance: direct %.1f mm, mirror %.1f mm\n", right.directDistance,
+              right.mirrorDistance);
+  EXPECT_FALSE(right.swapped);
+  EXPECT_TRUE(swapped.swapped);
+  // |C - X'|^2 = |C - X|^2 + 4 a b with a, b the camera's and the pattern
+  // centre's distances from the mirror plane.
+  const Eigen::Vector3d n = mirrorNormal(f.truth);
+  const double a = f.truth.r;  // the camera sits at the origin
+  const double directTruth = right.directDistance;
+  const Eigen::Vector3d ray = Eigen::Vector3d(std::tan(-1.6 * kDeg), 0.002, 1).normalized();
+  const double b = f.truth.r - n.dot(ray * ((f.truth.r - 300) / n.dot(ray)));
+  EXPECT_NEAR(right.mirrorDistance, std::sqrt(directTruth * directTruth + 4 * a * b),
+              0.01 * right.mirrorDistance);
 }

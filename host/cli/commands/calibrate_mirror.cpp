@@ -9,6 +9,7 @@
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
 #include "strand/geometry/mirror_calibration.hpp"
+#include "strand/geometry/mirror_side.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/stage_registry.hpp"
 
@@ -23,6 +24,17 @@ cv::Rect parseRect(const std::string& text, const std::string& what) {
   for (float f : v)
     require(f == std::floor(f), ErrorCode::InvalidArgument, what, "expected integers, got '" + text + "'");
   return {int(v[0]), int(v[1]), int(v[2]), int(v[3])};
+}
+
+std::string rectText(const cv::Rect& r) {
+  return std::to_string(r.x) + "," + std::to_string(r.y) + "," + std::to_string(r.width) + "," +
+         std::to_string(r.height);
+}
+
+std::string millimetres(double mm) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f mm", mm);
+  return buf;
 }
 
 // The start of the refinement without --nominal-distance is estimated;
@@ -63,11 +75,27 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   const geometry::SplitFrame split = geometry::splitCatadioptric(frame, regions);
 
   std::vector<Eigen::Vector2d> direct, mirrored;
-  std::string why;
-  require(geometry::detectPattern(split.direct, pattern, &direct, &why), ErrorCode::InvalidArgument,
-          "direct region", "too few pattern detections: " + why);
-  require(geometry::detectPattern(split.mirror, pattern, &mirrored, &why), ErrorCode::InvalidArgument,
-          "mirror region", "too few pattern detections: " + why);
+  std::string whyDirect, whyMirror;
+  const bool foundDirect = geometry::detectPattern(split.direct, pattern, &direct, &whyDirect);
+  const bool foundMirror = geometry::detectPattern(split.mirror, pattern, &mirrored, &whyMirror);
+  const bool ownRegions = args.directRegion || args.mirrorRegion;
+  const std::string other = side == "right" ? "left" : "right";
+  const std::string swapHint =
+      ownRegions ? "swap --direct-region and --mirror-region" : "try --mirror-side " + other;
+  const std::string searched = std::string(geometry::toString(pattern.kind)) + " " +
+                               std::to_string(pattern.grid.width) + "x" + std::to_string(pattern.grid.height);
+  if (!foundDirect) {
+    // The direct view must show the pattern; found only in the other region,
+    // the regions are probably the wrong way round.
+    throw Error(ErrorCode::InvalidArgument, "direct region " + rectText(regions.direct),
+                "too few pattern detections: no " + searched + " grid found (" + whyDirect + ")" +
+                    (foundMirror ? "; it is found in the mirror region " + rectText(regions.mirror) +
+                                       ": is the mirror on the other side? " + swapHint
+                                 : ""));
+  }
+  require(foundMirror, ErrorCode::InvalidArgument, "mirror region " + rectText(regions.mirror),
+          "too few pattern detections: no " + searched + " grid found (" + whyMirror +
+              "); the pattern must be seen directly and in the mirror");
   for (auto& p : direct) p = geometry::directToFrame(split, p);
   for (auto& p : mirrored) p = geometry::mirrorToFrame(split, p);
 
@@ -92,11 +120,23 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
             "--nominal-theta/--nominal-phi", "need --nominal-distance (without it the start is estimated)");
   }
 
+  // A mirror image is always farther from the camera than its object
+  // (geometry/mirror_side.hpp): a nearer "mirror" view means the regions
+  // are the wrong way round, and the calibration would be meaningless.
+  const geometry::MirrorSideCheck sideCheck = geometry::checkMirrorSide(camera, pattern, direct, mirrored);
+  require(!sideCheck.swapped, ErrorCode::InvalidArgument, ownRegions ? "--direct-region" : "--mirror-side",
+          "wrong side: the pattern in the direct region " + rectText(regions.direct) + " is " +
+              millimetres(sideCheck.directDistance) + " from the camera, farther than in the mirror region " +
+              rectText(regions.mirror) + " (" + millimetres(sideCheck.mirrorDistance) +
+              "), but a mirror image is always farther than the object; " + swapHint);
+
   int labelling = 0;
   const auto c =
       geometry::calibrateMirrorFromGrid(camera, pattern, direct, mirrored, nominal, options, &labelling);
   std::printf("calibrate-mirror: %s %dx%d found directly and in the mirror (mirror labelling %d)\n",
               geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, labelling);
+  std::printf("pattern distance: direct %.1f mm, mirror %.1f mm (the mirror image is farther: sides agree)\n",
+              sideCheck.directDistance, sideCheck.mirrorDistance);
   std::printf("start (%s): theta %.4f deg, phi %.4f deg, r %.3f mm\n", nominal ? "nominal" : "closed form",
               c.initial.theta / kDeg, c.initial.phi / kDeg, c.initial.r);
   std::printf("mirror: theta %.5f deg (+- %.5f), phi %.5f deg (+- %.5f), d %.4f mm (+- %.4f)\n",

@@ -2,11 +2,13 @@
 // written as OpenCV FileStorage YAML (geometry/rig_io.hpp).
 #include <algorithm>
 #include <cstdio>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <tuple>
 
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
+#include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/stereo_calibration.hpp"
 
@@ -31,6 +33,7 @@ struct CalibrateStereoArgs {
   float square = 0;
   int minViews = geometry::StereoCalibrationOptions{}.minViews;
   float maxViewError = 0, alpha = 0;
+  bool fixK3 = false, zeroTangent = false;
 };
 
 int runCalibrateStereo(const CalibrateStereoArgs& args) {
@@ -41,6 +44,10 @@ int runCalibrateStereo(const CalibrateStereoArgs& args) {
   options.minViews = args.minViews;
   options.maxViewError = args.maxViewError;
   options.rectifyAlpha = args.alpha;
+  // Fewer free terms for few or frontal views: k3 and p1, p2 are the terms
+  // such views fit to noise (CALIB_FIX_K3 keeps k3 = 0, CALIB_ZERO_TANGENT_DIST p1 = p2 = 0).
+  if (args.fixK3) options.flags |= cv::CALIB_FIX_K3;
+  if (args.zeroTangent) options.flags |= cv::CALIB_ZERO_TANGENT_DIST;
   require(options.rectifyAlpha >= -1 && options.rectifyAlpha <= 1, ErrorCode::InvalidArgument, "--alpha",
           "must be in [0, 1] (or -1 for OpenCV's default scaling)");
   const auto left = expand(args.left, "--left");
@@ -77,6 +84,9 @@ int runCalibrateStereo(const CalibrateStereoArgs& args) {
               rig.rightFromLeft.t.y(), rig.rightFromLeft.t.z(), rig.rightFromLeft.t.norm());
   geometry::writeRig(out, rig);
   std::printf("wrote %s\n", out.c_str());
+  // Written all the same: the numbers may be right for an unusual lens or rig.
+  for (const std::string& w : geometry::implausibleRig(rig))
+    std::fprintf(stderr, "strand: warning: implausible calibration: %s\n", w.c_str());
   return 0;
 }
 
@@ -105,6 +115,9 @@ Command addCalibrateStereo(CLI::App& strand) {
   addFloat(*app, "--alpha", args->alpha,
            "rectification scaling: 0 only valid pixels, 1 all source pixels (-1: OpenCV's default)")
       ->type_name("A");
+  app->add_flag("--fix-k3", args->fixK3, "keep the radial term k3 at 0 (OpenCV CALIB_FIX_K3)");
+  app->add_flag("--zero-tangent", args->zeroTangent,
+                "keep the tangential terms p1, p2 at 0 (OpenCV CALIB_ZERO_TANGENT_DIST)");
   return {app, [args] { return runCalibrateStereo(*args); }};
 }
 
