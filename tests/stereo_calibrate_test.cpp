@@ -324,6 +324,34 @@ TEST_F(StereoCalibrateCli, WritesRigAndReportsViews) {
   std::fputs(r.out.c_str(), stdout);
 }
 
+// --fix-k3 and --zero-tangent hold their terms at exactly zero in the
+// written rig (free, the same views give non-zero values); a good
+// calibration draws no plausibility warning.
+TEST_F(StereoCalibrateCli, FixK3AndZeroTangentHoldTheirTermsAtZero) {
+  const Images& im = images();
+  for (std::size_t i = 0; i < im.left.size(); ++i) writePair(i, im.left[i], im.right[i]);
+  const std::string base = "calibrate-stereo --left '" + path("l/*.png") + "' --right '" + path("r/*.png") +
+                           "' --board 9x6 --square 25 --out ";
+  const CliRun free = run(base + path("free.yml"));
+  ASSERT_EQ(free.code, 0) << free.out << free.err;
+  EXPECT_EQ(free.err.find("implausible"), std::string::npos) << free.err;
+  const CliRun fixed = run(base + path("fixed.yml") + " --fix-k3 --zero-tangent");
+  ASSERT_EQ(fixed.code, 0) << fixed.out << fixed.err;
+  EXPECT_EQ(fixed.err.find("implausible"), std::string::npos) << fixed.err;
+  const StereoRig f = readRig(path("free.yml")), x = readRig(path("fixed.yml"));
+  for (const auto& [freeCam, fixedCam] : {std::pair{&f.left, &x.left}, std::pair{&f.right, &x.right}}) {
+    EXPECT_NE(freeCam->distortion[4], 0.0);
+    EXPECT_NE(freeCam->distortion[2], 0.0);
+    EXPECT_EQ(fixedCam->distortion[4], 0.0);
+    EXPECT_EQ(fixedCam->distortion[2], 0.0);
+    EXPECT_EQ(fixedCam->distortion[3], 0.0);
+    EXPECT_NE(fixedCam->distortion[0], 0.0);  // k1, k2 still estimated
+    EXPECT_NE(fixedCam->distortion[1], 0.0);
+  }
+  std::printf("free k3: left %.5f, right %.5f; with --fix-k3: %g, %g\n", f.left.distortion[4],
+              f.right.distortion[4], x.left.distortion[4], x.right.distortion[4]);
+}
+
 TEST_F(StereoCalibrateCli, BadInputIsAOneLineError) {
   const Images& im = images();
   for (std::size_t i = 0; i < 2; ++i) writePair(i, im.left[i], im.right[i]);

@@ -178,8 +178,12 @@ TEST_F(StereoCli, RectifyReadsOneSideBySideStreamLikeTwo) {
   cv::imwrite(path("sbs.png"), sbs);
   cv::imwrite(path("tb.png"), tb);
   const std::string rig = " --rig " + path("rig.yml") + " --quiet --backend cpu";
-  ASSERT_EQ(run("rectify" + rig + " --left " + path("L.png") + " --right " + path("R.png") + " " + path("two")).code, 0);
-  const test::CliRun s = run("rectify" + rig + " " + path("sbs.png") + " " + path("sbs") + " --json --lines 4");
+  ASSERT_EQ(
+      run("rectify" + rig + " --left " + path("L.png") + " --right " + path("R.png") + " " + path("two"))
+          .code,
+      0);
+  const test::CliRun s =
+      run("rectify" + rig + " " + path("sbs.png") + " " + path("sbs") + " --json --lines 4");
   ASSERT_EQ(s.code, 0) << s.err;
   EXPECT_NE(s.out.find("\"record\":\"summary\""), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("\"pairs\":1"), std::string::npos) << s.out;
@@ -264,6 +268,24 @@ TEST_F(StereoCli, TriangulateBadCsvNamesTheLine) {
   std::ofstream(path("empty.csv")) << "";
   expectBadInput(base + path("empty.csv"), "empty");
   expectBadInput(base + path("none.csv"), "none.csv");
+}
+
+// A rig with over-fitted distortion still triangulates, with a warning.
+TEST_F(StereoCli, TriangulateWarnsAboutAnImplausibleRig) {
+  std::ofstream(path("pts.csv")) << "xl,yl,xr,yr\n80,60,40,60\n";
+  const std::string args = " --points " + path("pts.csv") + " --out " + path("xyz.csv");
+  const test::CliRun good = run("triangulate --rig " + path("rig.yml") + args);
+  ASSERT_EQ(good.code, 0) << good.err;
+  EXPECT_EQ(good.err.find("warning"), std::string::npos) << good.err;
+  StereoRig bad = rig_;
+  bad.left.distortion = {-3.0, 25.0, 0, 0, -80.0};
+  writeRig(path("bad.yml"), bad);
+  const test::CliRun r = run("triangulate --rig " + path("bad.yml") + args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(
+      r.err.find("strand: warning: implausible calibration in " + path("bad.yml") + ": left camera: k2"),
+      std::string::npos)
+      << r.err;
 }
 
 TEST(CalibrationPlausibility, FlagsCraftedBadCoefficientsAndNotAGoodRig) {

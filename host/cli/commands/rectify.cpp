@@ -13,9 +13,9 @@
 
 #include "strand/cli/commands.hpp"
 #include "strand/cli/progress.hpp"
-#include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
 #include "strand/frames_in_flight.hpp"
+#include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/rectify_maps.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/io/json.hpp"
@@ -93,6 +93,8 @@ int runRectify(const RectifyArgs& args) {
   require(!args.lines || *args.lines >= 1, ErrorCode::InvalidArgument, "--lines", "must be >= 1");
 
   const geometry::StereoRig rig = geometry::readRig(args.rig);
+  for (const std::string& w : geometry::implausibleRig(rig))
+    std::fprintf(stderr, "strand: warning: implausible calibration in %s: %s\n", args.rig.c_str(), w.c_str());
   const geometry::RectificationMaps maps = geometry::rectificationMaps(rig);
   const int width = rig.left.width, height = rig.left.height;
 

@@ -17,6 +17,7 @@
 
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
+#include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/camera_model.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/triangulation.hpp"
@@ -109,6 +110,8 @@ double median(std::vector<double> v) {
 
 int runTriangulate(const TriangulateArgs& args) {
   const geometry::StereoRig rig = geometry::readRig(args.rig);
+  for (const std::string& w : geometry::implausibleRig(rig))
+    std::fprintf(stderr, "strand: warning: implausible calibration in %s: %s\n", args.rig.c_str(), w.c_str());
   const std::vector<Match> matches = readMatches(args.points);
   const geometry::View views[2] = {geometry::leftView(rig), geometry::rightView(rig)};
   std::ofstream out(args.out);
@@ -149,7 +152,7 @@ int runTriangulate(const TriangulateArgs& args) {
   } else {
     std::printf("triangulate: %zu points from %s, left camera frame (mm)\n", matches.size(),
                 args.points.c_str());
-    std::printf("residual left: median %.4f px, max %.4f px; right: median %.4f px, max %.4f px\n", medL,
+    std::printf("residual left: median %.3g px, max %.3g px; right: median %.3g px, max %.3g px\n", medL,
                 maxL, medR, maxR);
     std::printf("wrote %s\n", args.out.c_str());
   }
