@@ -84,18 +84,22 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
       ownRegions ? "swap --direct-region and --mirror-region" : "try --mirror-side " + other;
   const std::string searched = std::string(geometry::toString(pattern.kind)) + " " +
                                std::to_string(pattern.grid.width) + "x" + std::to_string(pattern.grid.height);
+  // The finder's own words, when they add to "not found" (an OpenCV failure).
+  const auto detail = [](const std::string& why) {
+    return why.find("not found") == std::string::npos ? " (" + why + ")" : std::string();
+  };
   if (!foundDirect) {
     // The direct view must show the pattern; found only in the other region,
     // the regions are probably the wrong way round.
     throw Error(ErrorCode::InvalidArgument, "direct region " + rectText(regions.direct),
-                "too few pattern detections: no " + searched + " grid found (" + whyDirect + ")" +
+                "too few pattern detections: no " + searched + " grid found" + detail(whyDirect) +
                     (foundMirror ? "; it is found in the mirror region " + rectText(regions.mirror) +
                                        ": is the mirror on the other side? " + swapHint
                                  : ""));
   }
   require(foundMirror, ErrorCode::InvalidArgument, "mirror region " + rectText(regions.mirror),
-          "too few pattern detections: no " + searched + " grid found (" + whyMirror +
-              "); the pattern must be seen directly and in the mirror");
+          "too few pattern detections: no " + searched + " grid found" + detail(whyMirror) +
+              "; the pattern must be seen directly and in the mirror");
   for (auto& p : direct) p = geometry::directToFrame(split, p);
   for (auto& p : mirrored) p = geometry::mirrorToFrame(split, p);
 
