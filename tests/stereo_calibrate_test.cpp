@@ -22,6 +22,7 @@
 #include "strand/geometry/camera_model.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/stereo_calibration.hpp"
+#include "strand/io/json.hpp"
 #include "support/test_support.hpp"
 
 using namespace strand;
@@ -335,9 +336,14 @@ TEST_F(StereoCalibrateCli, FixK3AndZeroTangentHoldTheirTermsAtZero) {
   const CliRun free = run(base + path("free.yml"));
   ASSERT_EQ(free.code, 0) << free.out << free.err;
   EXPECT_EQ(free.err.find("implausible"), std::string::npos) << free.err;
-  const CliRun fixed = run(base + path("fixed.yml") + " --fix-k3 --zero-tangent");
+  const CliRun fixed = run(base + path("fixed.yml") + " --fix-k3 --zero-tangent --json");
   ASSERT_EQ(fixed.code, 0) << fixed.out << fixed.err;
   EXPECT_EQ(fixed.err.find("implausible"), std::string::npos) << fixed.err;
+  const io::Json report = io::Json::parse(fixed.out);
+  EXPECT_EQ(report["used"], 10);
+  EXPECT_TRUE(report["warnings"].is_array() && report["warnings"].empty()) << fixed.out;
+  EXPECT_EQ(report["left"]["distortion"][4], 0.0);
+  EXPECT_EQ(report["flags"]["fix_k3"], true);
   const StereoRig f = readRig(path("free.yml")), x = readRig(path("fixed.yml"));
   for (const auto& [freeCam, fixedCam] : {std::pair{&f.left, &x.left}, std::pair{&f.right, &x.right}}) {
     EXPECT_NE(freeCam->distortion[4], 0.0);

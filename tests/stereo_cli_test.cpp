@@ -12,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 
 #include "strand/eval/synthetic_target.hpp"
@@ -201,6 +202,34 @@ TEST_F(StereoCli, RectifyReadsOneSideBySideStreamLikeTwo) {
     cv::reduce(diff.reshape(1, diff.rows), rowsChanged, 1, cv::REDUCE_MAX);
     EXPECT_EQ(cv::countNonZero(rowsChanged), 4) << side;
   }
+}
+
+// A folder of side-by-side frames to a video of both rectified views.
+TEST_F(StereoCli, RectifyWritesAVideoOfBothViews) {
+  std::filesystem::create_directories(path("sbs"));
+  for (int f = 0; f < 3; ++f) {
+    auto points = scenePoints();
+    for (auto& X : points) X.x() += 3.0 * f;
+    cv::Mat sbs;
+    cv::hconcat(renderDots(leftView(rig_), points), renderDots(rightView(rig_), points), sbs);
+    cv::imwrite(path("sbs/" + std::to_string(f) + ".png"), sbs);
+  }
+  const test::CliRun r = run("rectify --rig " + path("rig.yml") + " " + path("sbs") + " " + path("out.avi") +
+                             " --backend cpu --json --quiet --start 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("{\"record\":\"pair\",\"frame\":1,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("{\"record\":\"pair\",\"frame\":2,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"pairs\":2"), std::string::npos) << r.out;
+  cv::VideoCapture video(path("out.avi"));
+  ASSERT_TRUE(video.isOpened());
+  int frames = 0;
+  cv::Mat frame;
+  while (video.read(frame)) {
+    ++frames;
+    EXPECT_EQ(frame.cols, 2 * kW);
+    EXPECT_EQ(frame.rows, kH);
+  }
+  EXPECT_EQ(frames, 2);
 }
 
 TEST_F(StereoCli, RectifyBadInputIsAOneLineError) {

@@ -11,6 +11,7 @@
 #include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/stereo_calibration.hpp"
+#include "strand/io/json.hpp"
 
 namespace strand::cli {
 namespace {
@@ -33,8 +34,73 @@ struct CalibrateStereoArgs {
   float square = 0;
   int minViews = geometry::StereoCalibrationOptions{}.minViews;
   float maxViewError = 0, alpha = 0;
-  bool fixK3 = false, zeroTangent = false;
+  bool fixK3 = false, zeroTangent = false, json = false;
 };
+
+void printReport(const geometry::StereoCalibrationResult& res, const geometry::PatternSpec& pattern,
+                 std::size_t pairs) {
+  std::printf("calibrate-stereo: %zu image pairs, %d used, %zu rejected (%s %dx%d, %g mm)\n", pairs,
+              res.usedViews, pairs - static_cast<std::size_t>(res.usedViews),
+              geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, pattern.spacing);
+  for (const auto& v : res.views) {
+    if (!v.used) std::printf("  rejected: %s + %s: %s\n", v.left.c_str(), v.right.c_str(), v.reason.c_str());
+  }
+  std::printf("  %-5s %9s %9s  images\n", "view", "left px", "right px");
+  int k = 0;
+  for (const auto& v : res.views) {
+    if (v.used)
+      std::printf("  %-5d %9.4f %9.4f  %s + %s\n", k++, v.rmsLeft, v.rmsRight, v.left.c_str(),
+                  v.right.c_str());
+  }
+  std::printf("overall RMS reprojection error: %.4f px\n", res.rms);
+  for (const auto& [name, c, sd] : {std::tuple{"left: ", &res.rig.left, &res.stdLeft},
+                                    std::tuple{"right:", &res.rig.right, &res.stdRight}}) {
+    std::printf(
+        "%s fx %.3f (+- %.3f) fy %.3f (+- %.3f) cx %.3f (+- %.3f) cy %.3f (+- %.3f); k1 %.5f k2 %.5f p1 %.6f "
+        "p2 %.6f k3 %.5f\n",
+        name, c->K(0, 0), (*sd)[0], c->K(1, 1), (*sd)[1], c->K(0, 2), (*sd)[2], c->K(1, 2), (*sd)[3],
+        c->distortion[0], c->distortion[1], c->distortion[2], c->distortion[3], c->distortion[4]);
+  }
+  std::printf("baseline T = (%.4f, %.4f, %.4f) mm, |T| = %.4f mm\n", res.rig.rightFromLeft.t.x(),
+              res.rig.rightFromLeft.t.y(), res.rig.rightFromLeft.t.z(), res.rig.rightFromLeft.t.norm());
+}
+
+io::Json cameraJson(const geometry::Intrinsics& c, const std::array<double, 4>& sd) {
+  return {
+      {"fx", c.K(0, 0)},
+      {"fy", c.K(1, 1)},
+      {"cx", c.K(0, 2)},
+      {"cy", c.K(1, 2)},
+      {"std", {sd[0], sd[1], sd[2], sd[3]}},  // of fx, fy, cx, cy
+      {"distortion", {c.distortion[0], c.distortion[1], c.distortion[2], c.distortion[3], c.distortion[4]}}};
+}
+
+// What printReport prints, as one JSON object.
+io::Json reportJson(const geometry::StereoCalibrationResult& res, const geometry::PatternSpec& pattern,
+                    std::size_t pairs) {
+  io::Json j;
+  j["pattern"] = {{"kind", geometry::toString(pattern.kind)},
+                  {"grid", {pattern.grid.width, pattern.grid.height}},
+                  {"spacing_mm", pattern.spacing}};
+  j["pairs"] = pairs;
+  j["used"] = res.usedViews;
+  io::Json views = io::Json::array(), rejected = io::Json::array();
+  for (const auto& v : res.views) {
+    if (v.used)
+      views.push_back(
+          {{"left", v.left}, {"right", v.right}, {"rms_left_px", v.rmsLeft}, {"rms_right_px", v.rmsRight}});
+    else
+      rejected.push_back({{"left", v.left}, {"right", v.right}, {"reason", v.reason}});
+  }
+  j["views"] = views;
+  j["rejected"] = rejected;
+  j["rms_px"] = res.rms;
+  j["left"] = cameraJson(res.rig.left, res.stdLeft);
+  j["right"] = cameraJson(res.rig.right, res.stdRight);
+  const Eigen::Vector3d& t = res.rig.rightFromLeft.t;
+  j["baseline_mm"] = {t.x(), t.y(), t.z()};
+  return j;
+}
 
 int runCalibrateStereo(const CalibrateStereoArgs& args) {
   const geometry::PatternSpec pattern =
@@ -57,35 +123,20 @@ int runCalibrateStereo(const CalibrateStereoArgs& args) {
               std::to_string(right.size()) + "; pairs are matched in sorted order");
 
   const auto res = geometry::calibrateStereoFiles(left, right, pattern, options);
-  std::printf("calibrate-stereo: %zu image pairs, %d used, %zu rejected (%s %dx%d, %g mm)\n", left.size(),
-              res.usedViews, left.size() - static_cast<std::size_t>(res.usedViews),
-              geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, pattern.spacing);
-  for (const auto& v : res.views) {
-    if (!v.used) std::printf("  rejected: %s + %s: %s\n", v.left.c_str(), v.right.c_str(), v.reason.c_str());
-  }
-  std::printf("  %-5s %9s %9s  images\n", "view", "left px", "right px");
-  int k = 0;
-  for (const auto& v : res.views) {
-    if (v.used)
-      std::printf("  %-5d %9.4f %9.4f  %s + %s\n", k++, v.rmsLeft, v.rmsRight, v.left.c_str(),
-                  v.right.c_str());
-  }
-  const auto& rig = res.rig;
-  std::printf("overall RMS reprojection error: %.4f px\n", res.rms);
-  for (const auto& [name, c, sd] :
-       {std::tuple{"left: ", &rig.left, &res.stdLeft}, std::tuple{"right:", &rig.right, &res.stdRight}}) {
-    std::printf(
-        "%s fx %.3f (+- %.3f) fy %.3f (+- %.3f) cx %.3f (+- %.3f) cy %.3f (+- %.3f); k1 %.5f k2 %.5f p1 %.6f "
-        "p2 %.6f k3 %.5f\n",
-        name, c->K(0, 0), (*sd)[0], c->K(1, 1), (*sd)[1], c->K(0, 2), (*sd)[2], c->K(1, 2), (*sd)[3],
-        c->distortion[0], c->distortion[1], c->distortion[2], c->distortion[3], c->distortion[4]);
-  }
-  std::printf("baseline T = (%.4f, %.4f, %.4f) mm, |T| = %.4f mm\n", rig.rightFromLeft.t.x(),
-              rig.rightFromLeft.t.y(), rig.rightFromLeft.t.z(), rig.rightFromLeft.t.norm());
-  geometry::writeRig(out, rig);
-  std::printf("wrote %s\n", out.c_str());
+  geometry::writeRig(out, res.rig);
   // Written all the same: the numbers may be right for an unusual lens or rig.
-  for (const std::string& w : geometry::implausibleRig(rig))
+  const std::vector<std::string> warnings = geometry::implausibleRig(res.rig);
+  if (args.json) {
+    io::Json j = reportJson(res, pattern, left.size());
+    j["out"] = out;
+    j["flags"] = {{"fix_k3", args.fixK3}, {"zero_tangent", args.zeroTangent}};
+    j["warnings"] = warnings;
+    std::printf("%s\n", io::dumpJson(j).c_str());
+  } else {
+    printReport(res, pattern, left.size());
+    std::printf("wrote %s\n", out.c_str());
+  }
+  for (const std::string& w : warnings)
     std::fprintf(stderr, "strand: warning: implausible calibration: %s\n", w.c_str());
   return 0;
 }
@@ -118,6 +169,8 @@ Command addCalibrateStereo(CLI::App& strand) {
   app->add_flag("--fix-k3", args->fixK3, "keep the radial term k3 at 0 (OpenCV CALIB_FIX_K3)");
   app->add_flag("--zero-tangent", args->zeroTangent,
                 "keep the tangential terms p1, p2 at 0 (OpenCV CALIB_ZERO_TANGENT_DIST)");
+  app->add_flag("--json", args->json,
+                "print the report as one JSON object (views, intrinsics, baseline, warnings)");
   return {app, [args] { return runCalibrateStereo(*args); }};
 }
 
