@@ -52,7 +52,7 @@ const std::map<std::string, Names>& expectedOptions() {
       {"eval-blur", {"--json"}},
       {"calibrate-stereo",
        {"--left", "--right", "--board", "--square", "--pattern", "--out", "--min-views", "--max-view-error",
-        "--alpha"}},
+        "--alpha", "--fix-k3", "--zero-tangent", "--json"}},
       {"calibrate-mirror",
        {"--image", "--camera", "--grid", "--spacing", "--pattern", "--nominal-distance", "--nominal-theta",
         "--nominal-phi", "--out", "--direct-region", "--mirror-region", "--mirror-side", "--solver",
@@ -65,6 +65,10 @@ const std::map<std::string, Names>& expectedOptions() {
               "--previous", "--channel", "--flow-out", "--residual-out", "--json"},
              kBackend,
              kFlow})},
+      {"rectify", join({{"INPUT", "--rig", "--left", "--right", "--stereo-layout", "--lines", "--start",
+                         "--frames", "--step", "--fps", "--json", "--quiet"},
+                        kBackend})},
+      {"triangulate", {"--rig", "--points", "--out", "--json"}},
   };
   return m;
 }
