@@ -25,9 +25,9 @@ int runCli(int argc, char** argv) {
     // Exactly one command; after it, a word such as "info" is a positional.
     app.require_subcommand(1);
     const std::vector<Command> commands{
-        addInfo(app),     addFrangi(app),          addBench(app),           addDemo(app),
-        addEvalBlur(app), addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
-        addEvalFlow(app), addEvalFrangi(app),      addMotionSegment(app), addRectify(app),
+        addInfo(app),       addFrangi(app),          addBench(app),           addDemo(app),
+        addEvalBlur(app),   addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
+        addEvalFlow(app),   addEvalFrangi(app),      addMotionSegment(app),   addRectify(app),
         addTriangulate(app)};
     for (const Command& c : commands) c.app->group("Commands");
 
