@@ -1,0 +1,28 @@
+// The kinematics' files: the calibration (OpenCV FileStorage YAML with the
+// eight fields of KinematicParams) and the actuator feedback (CSV with the
+// header t_capture,t_arrival,length_mm,angle_deg; times in seconds on the
+// frames' clock). Errors are strand::Error naming the file, line and field.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "strand/tracking/needle/kinematics.hpp"
+
+namespace strand::tracking::needle {
+
+KinematicParams readKinematicParams(const std::string& path);
+void writeKinematicParams(const std::string& path, const KinematicParams& params);
+
+struct FeedbackSample {
+  double tCapture = 0.0;  // seconds
+  double tArrival = 0.0;  // seconds, >= tCapture
+  ActuatorFeedback feedback;
+};
+
+// Columns may come in any order; extra columns are ignored. Capture times
+// must be strictly increasing.
+std::vector<FeedbackSample> readFeedbackCsv(const std::string& path);
+void writeFeedbackCsv(const std::string& path, const std::vector<FeedbackSample>& samples);
+
+}  // namespace strand::tracking::needle

@@ -1,0 +1,139 @@
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <opencv2/core.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "strand/error.hpp"
+#include "strand/tracking/needle/kinematics_io.hpp"
+
+namespace strand::tracking::needle {
+namespace {
+
+constexpr const char* kColumns[4] = {"t_capture", "t_arrival", "length_mm", "angle_deg"};
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string field;
+  while (std::getline(ss, field, ',')) out.push_back(trim(field));
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+}  // namespace
+
+KinematicParams readKinematicParams(const std::string& path) {
+  require(std::filesystem::exists(path), ErrorCode::Io, path, "no such file");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::Io, path,
+                std::string("not an OpenCV FileStorage file (parser says '") + e.err + "')");
+  }
+  require(fs.isOpened() && !fs.root().empty() && fs.root().isMap(), ErrorCode::Io, path,
+          "not an OpenCV FileStorage YAML map of the kinematic parameters");
+  Eigen::Matrix<double, KinematicParams::kCount, 1> v;
+  for (int i = 0; i < KinematicParams::kCount; ++i) {
+    const std::string name = KinematicParams::names()[i];
+    const cv::FileNode node = fs[name];
+    require(!node.empty() && !node.isNone(), ErrorCode::Io, path, "field '" + name + "': missing");
+    require(node.isReal() || node.isInt(), ErrorCode::Io, path, "field '" + name + "': not a number");
+    v[i] = static_cast<double>(node);
+    require(std::isfinite(v[i]), ErrorCode::Io, path, "field '" + name + "': not finite");
+  }
+  const KinematicParams p = KinematicParams::fromVector(v);
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw Error(ErrorCode::Io, path, e.what());
+  }
+  return p;
+}
+
+void writeKinematicParams(const std::string& path, const KinematicParams& params) {
+  params.validate();
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw Error(ErrorCode::Io, path, std::string("cannot write: ") + e.err);
+  }
+  require(fs.isOpened(), ErrorCode::Io, path, "cannot open for writing");
+  const auto v = params.toVector();
+  for (int i = 0; i < KinematicParams::kCount; ++i) fs << KinematicParams::names()[i] << v[i];
+  fs.release();
+}
+
+std::vector<FeedbackSample> readFeedbackCsv(const std::string& path) {
+  std::ifstream in(path);
+  require(in.good(), ErrorCode::Io, path, "cannot open");
+  std::string line;
+  require(static_cast<bool>(std::getline(in, line)), ErrorCode::Io, path, "empty file (no header)");
+  const std::vector<std::string> header = splitCsv(line);
+  int column[4];
+  for (int c = 0; c < 4; ++c) {
+    column[c] = -1;
+    for (std::size_t i = 0; i < header.size(); ++i)
+      if (header[i] == kColumns[c]) column[c] = static_cast<int>(i);
+    require(column[c] >= 0, ErrorCode::Io, path,
+            std::string("line 1: missing column '") + kColumns[c] +
+                "' (the header must name t_capture,t_arrival,length_mm,angle_deg)");
+  }
+  std::vector<FeedbackSample> out;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (trim(line).empty()) continue;
+    const std::vector<std::string> fields = splitCsv(line);
+    const std::string where = "line " + std::to_string(number);
+    require(fields.size() == header.size(), ErrorCode::Io, path,
+            where + ": expected " + std::to_string(header.size()) + " fields, got " +
+                std::to_string(fields.size()));
+    double value[4];
+    for (int c = 0; c < 4; ++c) {
+      const std::string& text = fields[static_cast<std::size_t>(column[c])];
+      const std::string field = where + ", field '" + kColumns[c] + "'";
+      char* end = nullptr;
+      errno = 0;
+      value[c] = std::strtod(text.c_str(), &end);
+      require(!text.empty() && end == text.c_str() + text.size() && errno != ERANGE, ErrorCode::Io, path,
+              field + ": not a number '" + text + "'");
+      require(std::isfinite(value[c]), ErrorCode::Io, path, field + ": not finite ('" + text + "')");
+    }
+    FeedbackSample s{value[0], value[1], {value[2], value[3]}};
+    if (!out.empty())
+      require(s.tCapture > out.back().tCapture, ErrorCode::Io, path,
+              where + ", field 't_capture': times not increasing (" +
+                  fields[static_cast<std::size_t>(column[0])] + " after the previous row's)");
+    require(s.tArrival >= s.tCapture, ErrorCode::Io, path,
+            where + ", field 't_arrival': earlier than t_capture");
+    out.push_back(s);
+  }
+  require(!out.empty(), ErrorCode::Io, path, "no feedback rows after the header");
+  return out;
+}
+
+void writeFeedbackCsv(const std::string& path, const std::vector<FeedbackSample>& samples) {
+  std::ofstream out(path);
+  require(out.good(), ErrorCode::Io, path, "cannot open for writing");
+  out << "t_capture,t_arrival,length_mm,angle_deg\n" << std::setprecision(17);
+  for (const auto& s : samples)
+    out << s.tCapture << ',' << s.tArrival << ',' << s.feedback.length_mm << ',' << s.feedback.angle_deg
+        << '\n';
+  out.flush();
+  require(out.good(), ErrorCode::Io, path, "write failed");
+}
+
+}  // namespace strand::tracking::needle
