@@ -34,3 +34,9 @@ add_executable(strand_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/flow_bench.cpp)
 target_link_libraries(strand_flow_bench PRIVATE strand_cli strand_eval strand_io opencv_imgproc opencv_optflow opencv_video
                                                 CLI11::CLI11 strand_warnings)
 set_target_properties(strand_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_needle_filter_bench: updates per second of the needle fusion EKF,
+# history rewinds included (docs/needle-tracking.md).
+add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
+target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
+set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -142,6 +142,8 @@ TEST(NeedleFilter, ShuffledDeliveryGivesTheInOrderTrack) {
   ASSERT_GT(a.size(), 150u);
   double worst = 0;
   for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (a[i] - b[i]).norm());
+  std::printf("shuffled vs in-order: worst tip difference %.3g px over %zu samples, %zu rewinds\n", worst,
+              a.size(), rewindsShuffled);
   EXPECT_LT(worst, 0.1);
   // And the track is a real one, not a constant: it follows the insertion.
   EXPECT_GT((a.back() - a.front()).norm(), 40.0);

@@ -243,7 +243,17 @@ TEST(NeedleKinematics, OnlineCorrectionHalvesAWrongOffsetsError) {
   EXPECT_EQ(corrector.history().size(), accepted - 4u);  // one refit per accepted pair from the 5th
   EXPECT_EQ(corrector.history().back().samples, 30u);
 
+  // The corrected parameters over time (the trackers' loop reports these).
+  for (std::size_t i = 0; i < corrector.history().size(); i += 12) {
+    const CorrectedParams& h = corrector.history()[i];
+    std::printf("t %.2f s: x_off %.2f y_off %.2f l_off %.2f theta_off %.3f (window %zu)\n", h.t,
+                h.params.x_off, h.params.y_off, h.params.l_off, h.params.theta_off, h.samples);
+  }
   const KinematicParams& c = corrector.params();
+  std::printf(
+      "final: x_off %.2f y_off %.2f l_off %.2f theta_off %.3f; truth 40 30 60 5; mean tip error %.2f -> %.2f "
+      "px\n",
+      c.x_off, c.y_off, c.l_off, c.theta_off, meanTipError(calibrated, truth), meanTipError(c, truth));
   EXPECT_LT(std::abs(c.x_off - truth.x_off), 0.5 * 12.0);
   EXPECT_LT(std::abs(c.y_off - truth.y_off), 0.5 * 8.0);
   EXPECT_LT(std::abs(c.theta_off - truth.theta_off), 0.5 * 1.5);

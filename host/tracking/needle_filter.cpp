@@ -117,15 +117,19 @@ Estimate NeedleFilter::step(const Estimate& prior, Entry& entry) {
 }
 
 AddResult NeedleFilter::add(const Measurement& m) {
-  require(std::isfinite(m.tCapture) && m.z.allFinite() && m.R.allFinite(), ErrorCode::InvalidArgument,
-          "filter measurement (source " + std::to_string(m.source) + ")",
-          "non-finite time, value or covariance");
-  require(std::isfinite(m.confidence) && m.confidence >= 0, ErrorCode::InvalidArgument,
-          "filter measurement (source " + std::to_string(m.source) + ")", "confidence must be >= 0");
-  require(m.R.llt().info() == Eigen::Success &&
-              (m.R - m.R.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * m.R.norm(),
-          ErrorCode::InvalidArgument, "filter measurement (source " + std::to_string(m.source) + ")",
-          "R must be symmetric positive definite");
+  // Checked without building the messages unless they are needed: add() is
+  // the hot path.
+  const char* problem = nullptr;
+  if (!(std::isfinite(m.tCapture) && m.z.allFinite() && m.R.allFinite()))
+    problem = "non-finite time, value or covariance";
+  else if (!(std::isfinite(m.confidence) && m.confidence >= 0))
+    problem = "confidence must be >= 0";
+  else if (m.R.llt().info() != Eigen::Success ||
+           (m.R - m.R.transpose()).cwiseAbs().maxCoeff() > 1e-9 * m.R.norm())
+    problem = "R must be symmetric positive definite";
+  if (problem)
+    throw Error(ErrorCode::InvalidArgument, "filter measurement (source " + std::to_string(m.source) + ")",
+                problem);
   if (!initialized_) {
     State x;
     x << m.z, 0.0;
@@ -174,8 +178,10 @@ Estimate NeedleFilter::latest() const {
 
 Estimate NeedleFilter::predict(double t) const {
   require(initialized_, ErrorCode::InvalidArgument, "filter.predict", "not initialised");
-  require(std::isfinite(t) && t >= base_.t, ErrorCode::InvalidArgument, "filter.predict",
-          "time " + std::to_string(t) + " is before the history (starts at " + std::to_string(base_.t) + ")");
+  if (!(std::isfinite(t) && t >= base_.t))
+    throw Error(
+        ErrorCode::InvalidArgument, "filter.predict",
+        "time " + std::to_string(t) + " is before the history (starts at " + std::to_string(base_.t) + ")");
   auto after = std::upper_bound(entries_.begin(), entries_.end(), t,
                                 [](double v, const Entry& e) { return v < e.m.tCapture; });
   const Estimate& from = after == entries_.begin() ? base_ : std::prev(after)->post;
