@@ -46,12 +46,19 @@ std::vector<ActuatorFeedback> sweep() {
   return out;
 }
 
-// A per-process temporary folder for the file tests.
+// A per-process temporary folder for the file tests, removed at exit.
 std::filesystem::path tempDir() {
-  const auto dir =
-      std::filesystem::temp_directory_path() / ("strand-needle-kin-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  struct Folder {
+    std::filesystem::path path =
+        std::filesystem::temp_directory_path() / ("strand-needle-kin-" + std::to_string(::getpid()));
+    Folder() { std::filesystem::create_directories(path); }
+    ~Folder() {
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Folder folder;
+  return folder.path;
 }
 
 std::string writeText(const std::string& name, const std::string& text) {
@@ -175,6 +182,14 @@ TEST(NeedleKinematics, CalibrationRecoversKnownParametersFromNoisyTipsWithOutlie
       EXPECT_FALSE(fit.inlier[i]) << "outlier " << i << " taken as an inlier";
     }
   EXPECT_GE(fit.inliers, static_cast<int>(0.8 * samples.size()));
+
+  CalibrationOptions huber;
+  huber.loss = RobustLoss::Huber;
+  huber.lossScale = 1.345;
+  const KinematicCalibration hub = calibrateKinematics(samples, start, huber);
+  EXPECT_NEAR(hub.params.x_off, truth.x_off, 3.0);
+  EXPECT_NEAR(hub.params.y_off, truth.y_off, 3.0);
+  EXPECT_NEAR(hub.params.theta_off, truth.theta_off, 0.5);
 
   CalibrationOptions plain;
   plain.loss = RobustLoss::LeastSquares;

@@ -135,7 +135,8 @@ class FilterPublisher {
  public:
   explicit FilterPublisher(double rate = 100.0);
   // The samples at the grid times in (last published, t]; the first call
-  // starts at the filter's history start.
+  // starts at the filter's history start. Grid times that have already left
+  // the history (calls further apart than historySeconds) are skipped.
   std::vector<Estimate> publishUntil(const NeedleFilter& filter, double t);
   double rate() const { return rate_; }
 
