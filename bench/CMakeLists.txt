@@ -44,3 +44,9 @@ add_executable(strand_gpu_bench ${CMAKE_CURRENT_SOURCE_DIR}/gpu_bench.cpp
 target_link_libraries(strand_gpu_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json
                                                strand_warnings)
 set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_needle_filter_bench: updates per second of the needle fusion EKF,
+# history rewinds included (docs/needle-tracking.md).
+add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
+target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
+set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
