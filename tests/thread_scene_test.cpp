@@ -86,19 +86,22 @@ TEST(ThreadScene, TruthLandsOnTheDarkThreadInBothViews) {
   }
 }
 
-TEST(ThreadScene, EveryCaseRendersItsThreadsInView) {
+TEST(ThreadScene, EveryCaseKeepsItsThreadsInView) {
   for (const std::string& name : threadCaseNames()) {
     const ThreadScene scene(parseThreadCase(name), smallOptions());
-    const std::vector<tracking::ThreadCurve> threads = scene.threads(3);
-    ASSERT_FALSE(threads.empty()) << name;
-    for (const tracking::ThreadCurve& t : threads) {
-      for (const geometry::View& v : {geometry::leftView(scene.rig()), geometry::rightView(scene.rig())}) {
-        const Eigen::Matrix3Xd p = t.pointsEvery(1.0);
-        for (Eigen::Index i = 0; i < p.cols(); ++i) {
-          const Eigen::Vector2d uv = geometry::projectPixel(v, p.col(i));
-          EXPECT_TRUE(uv.x() >= 0 && uv.y() >= 0 && uv.x() <= 159 && uv.y() <= 119)
-              << name << ": point " << i << " projects to " << uv.transpose();
-          EXPECT_LT(p(2, i), kTissueDepthMm) << name << ": the thread lies in front of the tissue";
+    // Through the figure-8's period, the pull out and back, the knot's tightening.
+    for (int frame : {0, 3, 108, 216, 300, 432, 600}) {
+      const std::vector<tracking::ThreadCurve> threads = scene.threads(frame);
+      ASSERT_FALSE(threads.empty()) << name;
+      for (const tracking::ThreadCurve& t : threads) {
+        for (const geometry::View& v : {geometry::leftView(scene.rig()), geometry::rightView(scene.rig())}) {
+          const Eigen::Matrix3Xd p = t.pointsEvery(1.0);
+          for (Eigen::Index i = 0; i < p.cols(); ++i) {
+            const Eigen::Vector2d uv = geometry::projectPixel(v, p.col(i));
+            EXPECT_TRUE(uv.x() >= 0 && uv.y() >= 0 && uv.x() <= 159 && uv.y() <= 119)
+                << name << " frame " << frame << ": point " << i << " projects to " << uv.transpose();
+            EXPECT_LT(p(2, i), kTissueDepthMm) << name << ": the thread lies in front of the tissue";
+          }
         }
       }
     }

@@ -91,9 +91,10 @@ static int runSynthThread(const SynthThreadArgs& args) {
   require(!truth.fail(), ErrorCode::Io, "--out", "cannot write " + (out / "truth.jsonl").string());
 
   std::printf(
-      "%s: %d frames of %dx%d at %g fps (seed %d), %zu thread%s, %.1f mm diameter, length %.1f..%.1f mm\n",
-      eval::toString(threadCase), args.frames, options.width, options.height, options.fps, args.seed,
-      threadCount, threadCount == 1 ? "" : "s", options.diameterMm, minLength, maxLength);
+      "%s: %d frame%s of %dx%d at %g fps (seed %d), %zu thread%s, %.1f mm diameter, length %.1f..%.1f mm\n",
+      eval::toString(threadCase), args.frames, args.frames == 1 ? "" : "s", options.width, options.height,
+      options.fps, args.seed, threadCount, threadCount == 1 ? "" : "s", options.diameterMm, minLength,
+      maxLength);
   const geometry::StereoRig& rig = scene.rig();
   std::printf("rig: f %.1f px, baseline %.1f mm, working depth %.0f mm\n", rig.left.K(0, 0),
               rig.rightFromLeft.t.norm(), eval::kWorkingDepthMm);
