@@ -65,6 +65,9 @@ const std::map<std::string, Names>& expectedOptions() {
               "--previous", "--channel", "--flow-out", "--residual-out", "--json"},
              kBackend,
              kFlow})},
+      {"synth-thread",
+       {"CASE", "--out", "--frames", "--size", "--fps", "--seed", "--video", "--diameter", "--blur",
+        "--noise"}},
   };
   return m;
 }

@@ -308,6 +308,10 @@ TEST(ThreadScene, BadCaseAndOptionsAreRejected) {
   o.width = 8;
   EXPECT_THROW(o.validate(), Error);
   o = {};
+  o.width = 640;
+  o.height = 200;  // the scene would not fit
+  EXPECT_THROW(o.validate(), Error);
+  o = {};
   o.fps = 0;
   EXPECT_THROW(o.validate(), Error);
   o = {};

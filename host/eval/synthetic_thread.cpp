@@ -124,6 +124,11 @@ void ThreadSceneOptions::validate() const {
           "--size",
           "width and height must be 16..8192 pixels, got " + std::to_string(width) + "x" +
               std::to_string(height));
+  // The scene fills about 0.6 of the width vertically; far taller views reach
+  // where the lens model folds over.
+  require(height * 2 >= width && height <= 2 * width, ErrorCode::InvalidArgument, "--size",
+          "height must be between half and twice the width, got " + std::to_string(width) + "x" +
+              std::to_string(height));
   require(std::isfinite(fps) && fps > 0 && fps <= 1000, ErrorCode::InvalidArgument, "--fps",
           "must be in (0, 1000] frames per second");
   require(std::isfinite(diameterMm) && diameterMm > 0 && diameterMm <= 10, ErrorCode::InvalidArgument,

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <tuple>
 
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"

@@ -25,7 +25,8 @@ struct ThreadSceneOptions {
   double blurSigmaPx = 0.7;  // Gaussian, after drawing
   double noiseSigma = 2.0;   // grey levels, Gaussian, per frame and view
   double threadGrey = 35.0;  // the thread's grey level (tissue: about 110-210)
-  // Throws InvalidArgument naming the option that is out of range.
+  // Throws InvalidArgument naming the option that is out of range (sizes:
+  // 16..8192 px, the height between half and twice the width).
   void validate() const;
 };
 
