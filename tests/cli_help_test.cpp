@@ -69,6 +69,9 @@ const std::map<std::string, Names>& expectedOptions() {
                          "--frames", "--step", "--fps", "--json", "--quiet"},
                         kBackend})},
       {"triangulate", {"--rig", "--points", "--out", "--json"}},
+      {"synth-thread",
+       {"CASE", "--out", "--frames", "--size", "--fps", "--seed", "--video", "--diameter", "--blur",
+        "--noise"}},
   };
   return m;
 }

@@ -38,6 +38,7 @@ Command addEvalFrangi(CLI::App& strand);
 Command addMotionSegment(CLI::App& strand);
 Command addRectify(CLI::App& strand);
 Command addTriangulate(CLI::App& strand);
+Command addSynthThread(CLI::App& strand);
 
 // The shared option groups: each is defined once and added to every command
 // that takes it. Where an option is a stage parameter, its help and default
