@@ -27,7 +27,7 @@ int runCli(int argc, char** argv) {
     const std::vector<Command> commands{
         addInfo(app),     addFrangi(app),          addBench(app),           addDemo(app),
         addEvalBlur(app), addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
-        addEvalFlow(app), addEvalFrangi(app),      addMotionSegment(app)};
+        addEvalFlow(app), addEvalFrangi(app),      addMotionSegment(app),   addValidate(app)};
     for (const Command& c : commands) c.app->group("Commands");
 
     const std::string first = argc < 2 ? "" : argv[1];

@@ -35,6 +35,7 @@ Command addFlow(CLI::App& strand);
 Command addEvalFlow(CLI::App& strand);
 Command addEvalFrangi(CLI::App& strand);
 Command addMotionSegment(CLI::App& strand);
+Command addValidate(CLI::App& strand);
 
 // The shared option groups: each is defined once and added to every command
 // that takes it. Where an option is a stage parameter, its help and default
