@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "cpu/cpu_backend.hpp"
+#include "strand/eval/backend_validation.hpp"
+#include "strand/eval/tolerances.hpp"
 #include "strand/segmentation.hpp"
 #include "support/geometry.hpp"
 #include "support/synthetic.hpp"
@@ -50,38 +52,27 @@ std::vector<Case> cases() {
   return out;
 }
 
-void expectAgree(const SegmentationResult& ref, const SegmentationResult& got, const std::string& what) {
-  const float vmax = maxAbs(ref.vesselness);
-  ASSERT_GT(vmax, 0.0f) << what;
-  EXPECT_LE(maxAbsDiff(ref.vesselness, got.vesselness), 1e-4f * vmax) << what;
-  double worstDir = 0;
-  int mismatchedScale = 0;
-  for (int y = 0; y < ref.vesselness.height(); ++y) {
-    for (int x = 0; x < ref.vesselness.width(); ++x) {
-      if (ref.vesselness.at(x, y) <= 0.01f * vmax) continue;
-      worstDir =
-          std::max(worstDir, eval::orientationErrorDeg(ref.direction.at(x, y, 0), ref.direction.at(x, y, 1),
-                                                       got.direction.at(x, y, 0), got.direction.at(x, y, 1)));
-      if (ref.scale.at(x, y) != got.scale.at(x, y)) ++mismatchedScale;
-    }
-  }
-  EXPECT_LE(worstDir, 0.1) << what;
+// The tolerances and metrics of `strand validate` (strand/eval/tolerances.hpp).
+void expectAgree(const SegmentationResult& ref, const SegmentationResult& got, BlurMode mode,
+                 const std::string& what) {
+  namespace tol = eval::tolerance;
+  ASSERT_GT(maxAbs(ref.vesselness), 0.0f) << what;
+  const eval::FrangiDifference d = eval::frangiDifference(ref, got);
+  EXPECT_LE(d.vesselness, tol::kFrangiVesselness) << what;
+  EXPECT_LE(d.directionDeg, tol::kFrangiDirectionDeg) << what;
   // Scale ties can flip on rounding; they must stay rare.
-  EXPECT_LE(mismatchedScale, 5) << what;
+  EXPECT_LE(d.scaleMismatch, tol::kFrangiScaleMismatch) << what;
+  std::printf("    %s: V %.2e, direction %.2e deg, scale %.2e\n", what.c_str(), d.vesselness, d.directionDeg,
+              d.scaleMismatch);
   if (!ref.blurred.empty()) {
-    const float bmax = maxAbs(ref.blurred);
-    ASSERT_GT(bmax, 0.0f);
+    ASSERT_GT(maxAbs(ref.blurred), 0.0f);
     // Sign-aware sums agree up to the sign of the whole vector.
-    float worst = 0;
-    for (int y = 0; y < ref.blurred.height(); ++y) {
-      for (int x = 0; x < ref.blurred.width(); ++x) {
-        const float ax = ref.blurred.at(x, y, 0), ay = ref.blurred.at(x, y, 1);
-        const float bx = got.blurred.at(x, y, 0), by = got.blurred.at(x, y, 1);
-        const float same = std::hypot(ax - bx, ay - by), flipped = std::hypot(ax + bx, ay + by);
-        worst = std::max(worst, std::min(same, flipped));
-      }
-    }
-    EXPECT_LE(worst, 1e-5f * bmax) << what << " (blur)";
+    // The sign mode's rare test flips aside (see tolerances.hpp).
+    const double blurred = mode == BlurMode::Sign
+                               ? eval::blurDifference(ref.blurred, got.blurred, tol::kBlurSignOutlierFraction)
+                               : eval::blurDifference(ref.blurred, got.blurred, 0.0);
+    EXPECT_LE(blurred, mode == BlurMode::Sign ? tol::kBlurSign : tol::kBlurTensor) << what << " (blur)";
+    std::printf("    %s: blurred %.2e\n", what.c_str(), blurred);
   }
 }
 
@@ -101,7 +92,7 @@ TEST(FrangiBackends, GpuBackendsMatchCpu) {
       if (c.blur) blur = BlurParams{1.5f, c.mode};
       const auto ref = segment(*cpuBe, img, c.params, blur);
       const auto got = segment(*be, img, c.params, blur);
-      expectAgree(ref, got, std::string(toString(kind)) + "/" + c.name);
+      expectAgree(ref, got, c.mode, std::string(toString(kind)) + "/" + c.name);
       for (const auto& t : got.timings) EXPECT_GE(t.ms, 0.0);
       ++compared;
     }
@@ -125,7 +116,8 @@ TEST(FrangiBackends, OddSizesAndTinyImages) {
       if (2 * FrangiParams::radiusFor(2.0f) + 1 > std::min(w, h)) p.sigmas = {1.0f};
       const auto ref = segment(*cpuBe, img, p, BlurParams{1.0f, BlurMode::Sign});
       const auto got = segment(*be, img, p, BlurParams{1.0f, BlurMode::Sign});
-      expectAgree(ref, got, std::string(toString(kind)) + " " + std::to_string(w) + "x" + std::to_string(h));
+      expectAgree(ref, got, BlurMode::Sign,
+                  std::string(toString(kind)) + " " + std::to_string(w) + "x" + std::to_string(h));
     }
   }
 }

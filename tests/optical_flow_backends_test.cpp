@@ -1,15 +1,17 @@
-// The Brox flow on every backend: vulkan and opencl must stay within a mean
-// endpoint difference of 0.01 px of the cpu reference (the bound;
-// they follow it operation for operation with red-black SOR, so the
-// difference is float rounding, ~1e-5 px) and reach the same accuracy. Small
-// frames keep lavapipe and PoCL fast.
+// The Brox flow on every backend: vulkan and opencl must stay within the
+// mean endpoint difference eval::tolerance::kFlowMeanEndpointPx of the cpu
+// reference (they follow it operation for operation with red-black SOR, so
+// the difference is float rounding, ~1e-7 px) and reach the same accuracy.
+// Small frames keep lavapipe and PoCL fast.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 #include "cpu/cpu_backend.hpp"
+#include "strand/eval/backend_validation.hpp"
 #include "strand/eval/flow_eval_synthetic.hpp"
+#include "strand/eval/tolerances.hpp"
 #include "strand/optical_flow.hpp"
 #include "strand/pipeline.hpp"
 #include "support/test_support.hpp"
@@ -18,14 +20,6 @@ using namespace strand;
 using namespace strand::test;
 
 namespace {
-
-double meanEndpointDiff(const Image& a, const Image& b) {
-  double s = 0;
-  for (std::size_t i = 0; i < a.pixelCount(); ++i) {
-    s += std::hypot(a.data()[2 * i] - b.data()[2 * i], a.data()[2 * i + 1] - b.data()[2 * i + 1]);
-  }
-  return s / static_cast<double>(a.pixelCount());
-}
 
 struct Case {
   const char* name;
@@ -82,9 +76,9 @@ TEST(OpticalFlowBackends, GpuBackendsMatchCpu) {
     for (std::size_t i = 0; i < all.size(); ++i) {
       const Image got = estimateFlow(*be, all[i].pair.frame1, all[i].pair.frame2, all[i].params);
       ASSERT_EQ(got.channels(), 2);
-      const double diff = meanEndpointDiff(ref[i], got);
+      const double diff = eval::meanEndpointDifference(ref[i], got);
       std::printf("    %s %s: mean endpoint difference to cpu %.2e px\n", toString(kind), all[i].name, diff);
-      EXPECT_LE(diff, 0.01) << toString(kind) << " " << all[i].name;
+      EXPECT_LE(diff, eval::tolerance::kFlowMeanEndpointPx) << toString(kind) << " " << all[i].name;
       ++compared;
     }
   }

@@ -8,6 +8,7 @@
 
 #include "stereo_device_fixtures.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/tolerances.hpp"
 #include "strand/projection.hpp"
 #include "support/test_support.hpp"
 
@@ -103,7 +104,8 @@ TEST(ProjectionBackends, ProjectMatchesHostReference) {
     }
     for (const auto& port : kProjectPorts) {
       const float scale = std::max(1.0f, maxAbs(cpuOut.at(port)));
-      EXPECT_LE(maxAbsDiff(out.at(port), cpuOut.at(port)), 2e-6f * scale) << toString(kind) << " " << port;
+      EXPECT_LE(maxAbsDiff(out.at(port), cpuOut.at(port)), eval::tolerance::kProject * scale)
+          << toString(kind) << " " << port;
     }
   }
 }
@@ -168,7 +170,8 @@ TEST(ProjectionBackends, DeprojectMatchesHostReference) {
     }
     for (const auto& port : ports) {
       const float scale = std::max(1.0f, maxAbs(cpuOut.at(port)));
-      EXPECT_LE(maxAbsDiff(out.at(port), cpuOut.at(port)), 1e-5f * scale) << toString(kind) << " " << port;
+      EXPECT_LE(maxAbsDiff(out.at(port), cpuOut.at(port)), eval::tolerance::kDeproject * scale)
+          << toString(kind) << " " << port;
     }
   }
 }

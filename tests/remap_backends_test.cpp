@@ -6,6 +6,7 @@
 #include "cpu/remap.hpp"
 #include "remap_fixtures.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/tolerances.hpp"
 #include "strand/remap.hpp"
 #include "support/test_support.hpp"
 
@@ -56,9 +57,11 @@ TEST(RemapBackends, AgreeWithCpuForEveryLayoutBorderAndChannelCount) {
               reference[key] = out;
               continue;
             }
+            // The images are <= 1: max(1, max |r_cpu|) is 1.
             const float d = maxAbsDiff(out, it->second);
             worst = std::max(worst, d);
-            EXPECT_LE(d, 1e-4f) << toString(kind) << " " << key << " layout " << static_cast<int>(layout);
+            EXPECT_LE(d, eval::tolerance::kRemap)
+                << toString(kind) << " " << key << " layout " << static_cast<int>(layout);
           }
         }
       }

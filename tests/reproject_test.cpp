@@ -7,6 +7,7 @@
 
 #include "stereo_device_fixtures.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/tolerances.hpp"
 #include "strand/reproject.hpp"
 #include "support/test_support.hpp"
 
@@ -69,7 +70,8 @@ TEST(Reproject, MatchesCvReprojectImageTo3D) {
       cpuOut = out;
       continue;
     }
-    EXPECT_LE(maxAbsDiff(xyz, cpuOut.at("xyz")), 1e-6f * maxAbs(cpuOut.at("xyz"))) << toString(kind);
+    EXPECT_LE(maxAbsDiff(xyz, cpuOut.at("xyz")), eval::tolerance::kReproject * maxAbs(cpuOut.at("xyz")))
+        << toString(kind);
     EXPECT_EQ(maxAbsDiff(valid, cpuOut.at("xyz_valid")), 0.0f) << toString(kind);
   }
 }

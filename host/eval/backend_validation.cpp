@@ -66,6 +66,52 @@ double relative(double diff, double scale) {
   return diff == 0 ? 0.0 : std::numeric_limits<double>::infinity();
 }
 
+// The largest value once the worst `fraction` of them are set aside.
+double largestBut(std::vector<double> values, double fraction) {
+  if (values.empty()) return 0.0;
+  const auto skip = static_cast<std::size_t>(fraction * static_cast<double>(values.size()));
+  const auto at =
+      values.begin() + static_cast<std::ptrdiff_t>(values.size() - 1 - std::min(skip, values.size() - 1));
+  std::nth_element(values.begin(), at, values.end());
+  return *at;
+}
+
+// Per pixel, min(|b - b_cpu|, |b + b_cpu|) / max |b_cpu|: the blurred
+// field's sign is arbitrary.
+std::vector<double> blurDifferences(const Image& ref, const Image& got) {
+  const double scale = maxAbsOf(ref);
+  std::vector<double> d(ref.pixelCount());
+  for (std::size_t i = 0; i < ref.pixelCount(); ++i) {
+    const double ax = ref.data()[2 * i], ay = ref.data()[2 * i + 1];
+    const double bx = got.data()[2 * i], by = got.data()[2 * i + 1];
+    d[i] = relative(std::min(std::hypot(ax - bx, ay - by), std::hypot(ax + bx, ay + by)), scale);
+  }
+  return d;
+}
+
+double differingValues(const Image& a, const Image& b) {
+  double n = 0;
+  const std::size_t count = a.pixelCount() * static_cast<std::size_t>(a.channels());
+  for (std::size_t i = 0; i < count; ++i) n += a.data()[i] != b.data()[i] ? 1 : 0;
+  return n;
+}
+
+// The worst port of max |o - o_cpu| / max(1, max |o_cpu|).
+double worstPort(const std::map<std::string, Image>& ref, const std::map<std::string, Image>& got,
+                 const std::vector<std::string>& ports) {
+  double worst = 0;
+  for (const auto& port : ports) {
+    worst = std::max(worst, maxAbsDiffOf(ref.at(port), got.at(port)) / std::max(1.0, maxAbsOf(ref.at(port))));
+  }
+  return worst;
+}
+
+std::string formatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2e", v);
+  return buf;
+}
+
 // The image moved by (dx, dy): bilinear, edges replicated (the remap stage on cpu).
 Image shifted(const Image& img, float dx, float dy) {
   Image map(img.width(), img.height(), 2);
@@ -130,11 +176,8 @@ io::Json flowJson(const FlowParams& p) {
           {"motion", {io::jsonFloat(kValidationMotionX), io::jsonFloat(kValidationMotionY)}}};
 }
 
-struct FrangiDifference {
-  double vesselness = 0, directionDeg = 0, scaleMismatch = 0;
-};
+}  // namespace
 
-// The direction and scale are compared where the cpu response is strong.
 FrangiDifference frangiDifference(const SegmentationResult& ref, const SegmentationResult& got) {
   FrangiDifference d;
   const double vmax = maxAbsOf(ref.vesselness);
@@ -154,24 +197,6 @@ FrangiDifference frangiDifference(const SegmentationResult& ref, const Segmentat
   return d;
 }
 
-// Up to the sign of each vector: the blurred field's sign is arbitrary.
-double blurDifference(const Image& ref, const Image& got) {
-  double worst = 0;
-  for (std::size_t i = 0; i < ref.pixelCount(); ++i) {
-    const double ax = ref.data()[2 * i], ay = ref.data()[2 * i + 1];
-    const double bx = got.data()[2 * i], by = got.data()[2 * i + 1];
-    worst = std::max(worst, std::min(std::hypot(ax - bx, ay - by), std::hypot(ax + bx, ay + by)));
-  }
-  return relative(worst, maxAbsOf(ref));
-}
-
-double differingValues(const Image& a, const Image& b) {
-  double n = 0;
-  const std::size_t count = a.pixelCount() * static_cast<std::size_t>(a.channels());
-  for (std::size_t i = 0; i < count; ++i) n += a.data()[i] != b.data()[i] ? 1 : 0;
-  return n;
-}
-
 double meanEndpointDifference(const Image& a, const Image& b) {
   double s = 0;
   for (std::size_t i = 0; i < a.pixelCount(); ++i)
@@ -179,23 +204,11 @@ double meanEndpointDifference(const Image& a, const Image& b) {
   return a.pixelCount() > 0 ? s / static_cast<double>(a.pixelCount()) : 0.0;
 }
 
-// The worst port of max |o - o_cpu| / max(1, max |o_cpu|).
-double worstPort(const std::map<std::string, Image>& ref, const std::map<std::string, Image>& got,
-                 const std::vector<std::string>& ports) {
-  double worst = 0;
-  for (const auto& port : ports) {
-    worst = std::max(worst, maxAbsDiffOf(ref.at(port), got.at(port)) / std::max(1.0, maxAbsOf(ref.at(port))));
-  }
-  return worst;
+double blurDifference(const Image& ref, const Image& got, double outlierFraction) {
+  require(ref.channels() == 2 && got.channels() == 2 && ref.pixelCount() == got.pixelCount(),
+          ErrorCode::Internal, "validate", "blurred fields of different shapes");
+  return largestBut(blurDifferences(ref, got), outlierFraction);
 }
-
-std::string formatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2e", v);
-  return buf;
-}
-
-}  // namespace
 
 struct BackendValidator::Outputs {
   SegmentationResult single, multi;
@@ -389,10 +402,20 @@ BackendValidation BackendValidator::validate(Backend& backend) const {
   addFrangi("frangi_multi", ref.multi, got.multi, multiScale(params_.frangi));
   for (std::size_t i = 0; i < params_.blurModes.size(); ++i) {
     const BlurMode mode = params_.blurModes[i];
-    add(std::string("blur_") + modeName(mode), "blurred", "max min(|b-b_cpu|, |b+b_cpu|) / max|b_cpu|",
-        blurDifference(ref.blurred[i].blurred, got.blurred[i].blurred),
-        mode == BlurMode::Sign ? tolerance::kBlurSign : tolerance::kBlurTensor,
-        frangiJson(multiScale(params_.frangi), BlurParams{params_.blurSigma, mode}));
+    const std::string stage = std::string("blur_") + modeName(mode);
+    const io::Json params = frangiJson(multiScale(params_.frangi), BlurParams{params_.blurSigma, mode});
+    const Image& a = ref.blurred[i].blurred;
+    const Image& b = got.blurred[i].blurred;
+    // A rounding flip of the sign mode's test moves a pixel by far more than
+    // a rounding, so its worst 0.01 % are set aside; the tensor mode's
+    // differences are bounded, so every pixel counts.
+    if (mode == BlurMode::Sign) {
+      add(stage, "blurred", "max min(|b-b_cpu|, |b+b_cpu|) / max|b_cpu|, worst 0.01% of pixels aside",
+          blurDifference(a, b, tolerance::kBlurSignOutlierFraction), tolerance::kBlurSign, params);
+    } else {
+      add(stage, "blurred", "max min(|b-b_cpu|, |b+b_cpu|) / max|b_cpu|", blurDifference(a, b, 0.0),
+          tolerance::kBlurTensor, params);
+    }
   }
   add("flow", "endpoint", "mean |flow - flow_cpu|, px", meanEndpointDifference(ref.flow, got.flow),
       tolerance::kFlowMeanEndpointPx, flowJson(params_.flow));

@@ -17,6 +17,7 @@
 #include "strand/optical_flow.hpp"
 #include "strand/projection.hpp"
 #include "strand/reproject.hpp"
+#include "strand/segmentation.hpp"
 
 namespace strand::eval {
 
@@ -80,6 +81,20 @@ struct BackendValidation {
   // A table: stage, metric, measured, tolerance, pass/fail, unit.
   std::string table() const;
 };
+
+// The metrics, in the normalisations of strand/eval/tolerances.hpp; the
+// cross-backend tests use them too.
+struct FrangiDifference {
+  double vesselness = 0;     // max |V - V_cpu| / max |V_cpu|
+  double directionDeg = 0;   // max angle on the strong pixels (tolerance::kFrangiStrongFraction)
+  double scaleMismatch = 0;  // fraction of the strong pixels with another scale index
+};
+FrangiDifference frangiDifference(const SegmentationResult& ref, const SegmentationResult& got);
+// Per pixel min(|b - b_ref|, |b + b_ref|) / max |b_ref|; the largest once the
+// worst outlierFraction of the pixels are set aside (0: every pixel).
+double blurDifference(const Image& ref, const Image& got, double outlierFraction);
+// Mean over pixels of |flow - flow_ref|, pixels.
+double meanEndpointDifference(const Image& ref, const Image& got);
 
 // The device as its driver reports it, for self-contained reports.
 io::Json deviceJson(const DeviceInfo& device);
