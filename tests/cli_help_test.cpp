@@ -65,6 +65,11 @@ const std::map<std::string, Names>& expectedOptions() {
               "--previous", "--channel", "--flow-out", "--residual-out", "--json"},
              kBackend,
              kFlow})},
+      {"validate", join({{"--input", "--size", "--channel", "--tolerance-scale", "--json"},
+                         kBackend,
+                         kFrangi,
+                         kBlur,
+                         kFlow})},
   };
   return m;
 }

@@ -54,7 +54,8 @@ eval::ValidationParams stageParams(const ValidateArgs& args) {
     if (args.blur.mode) p.blurModes = {blur->mode};
   }
   p.flow = args.flow.params();
-  p.toleranceScale = args.toleranceScale;
+  // The float's decimal spelling: 1e-9, not 9.99999972e-10.
+  p.toleranceScale = io::jsonFloat(args.toleranceScale);
   return p;
 }
 
