@@ -72,6 +72,11 @@ const std::map<std::string, Names>& expectedOptions() {
       {"synth-thread",
        {"CASE", "--out", "--frames", "--size", "--fps", "--seed", "--video", "--diameter", "--blur",
         "--noise"}},
+      {"validate", join({{"--input", "--size", "--channel", "--tolerance-scale", "--json"},
+                         kBackend,
+                         kFrangi,
+                         kBlur,
+                         kFlow})},
   };
   return m;
 }

@@ -12,7 +12,9 @@
 
 namespace strand::cli {
 
-const char* version() { return STRAND_VERSION; }
+const char* version() {
+  return STRAND_VERSION;
+}
 
 int runCli(int argc, char** argv) {
   try {
@@ -27,10 +29,10 @@ int runCli(int argc, char** argv) {
     // Exactly one command; after it, a word such as "info" is a positional.
     app.require_subcommand(1);
     const std::vector<Command> commands{
-        addInfo(app),       addFrangi(app),          addBench(app),           addDemo(app),
-        addEvalBlur(app),   addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
-        addEvalFlow(app),   addEvalFrangi(app),      addMotionSegment(app),   addRectify(app),
-        addTriangulate(app), addSynthThread(app)};
+        addInfo(app),        addFrangi(app),          addBench(app),           addDemo(app),
+        addEvalBlur(app),    addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
+        addEvalFlow(app),    addEvalFrangi(app),      addMotionSegment(app),   addRectify(app),
+        addTriangulate(app), addSynthThread(app),     addValidate(app)};
     for (const Command& c : commands) c.app->group("Commands");
 
     const std::string first = argc < 2 ? "" : argv[1];
