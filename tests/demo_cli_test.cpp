@@ -72,9 +72,33 @@ TEST_F(DemoCli, RunsEveryBackendOrSaysWhyNot) {
     }
   }
   EXPECT_TRUE(sawSegmentation);
+  // strand validate's comparisons ran on every backend (skipped ones say why).
+  ASSERT_EQ(report.at("validation").size(), 3u);
+  for (const auto& v : report.at("validation")) {
+    if (v.value("skipped", false)) continue;
+    EXPECT_TRUE(v.at("pass").get<bool>()) << v.dump();
+    EXPECT_GE(v.at("records").size(), 8u) << v.dump();
+  }
+  EXPECT_TRUE(report.at("pass").get<bool>());
   EXPECT_EQ(report.at("parameters").at("frangi").at("polarity"), "dark");
   for (const char* f : {"input.avi", "input.png", "cpu_vesselness.tif", "cpu_direction.tif", "cpu_flow.png"})
     EXPECT_TRUE(fs::exists(dir_ / "demo" / f)) << f;
+}
+
+// A deliberately wrong tolerance makes a GPU backend fail its validation:
+// exit 3, and the report still written, saying so.
+TEST_F(DemoCli, FailingValidationEndsWithExit3) {
+  const CliRun r = run("demo --json --tolerance-scale 1e-9 --out " + path("demo") +
+                       " --size 128x96 --frames 1 --flow-pairs 1 --warmup 1");
+  const io::Json report = io::Json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(report.is_discarded()) << r.err;
+  bool gpu = false;
+  for (const auto& b : report.at("backends"))
+    gpu = gpu || (b.at("backend") != "cpu" && b.at("status") == "ran");
+  if (!gpu) GTEST_SKIP() << "no Vulkan or OpenCL device: cpu against itself differs by exactly 0";
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_FALSE(report.at("pass").get<bool>());
+  EXPECT_TRUE(fs::exists(dir_ / "demo" / "report.json"));
 }
 
 TEST_F(DemoCli, ReportPageIsSelfContained) {

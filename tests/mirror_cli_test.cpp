@@ -17,6 +17,7 @@
 #include "strand/geometry/mirror_calibration.hpp"
 #include "strand/geometry/mirror_side.hpp"
 #include "strand/geometry/rig_io.hpp"
+#include "strand/io/json.hpp"
 
 using namespace strand;
 using namespace strand::geometry;
@@ -125,6 +126,30 @@ TEST_F(MirrorCalibrateCli, RecoversTheMirrorFromOneFrame) {
     EXPECT_LT(dErr, 0.001);
     EXPECT_LT(m.rmsMirror, 0.2);
   }
+}
+
+// --json: the same calibration as one object that a program reads, and the
+// file written as without it.
+TEST_F(MirrorCalibrateCli, JsonCarriesTheResult) {
+  const Frame& f = frame();
+  std::string out, err;
+  ASSERT_EQ(run("calibrate-mirror --json --image " + path("frame.png") + " --camera " + path("cam.yml") +
+                    " --grid 8x6 --spacing 30 --out " + path("mirror.yml"),
+                &out, &err),
+            0)
+      << out << err;
+  const strand::io::Json j = strand::io::Json::parse(out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << out;
+  EXPECT_TRUE(j.at("converged").get<bool>());
+  EXPECT_EQ(j.at("out"), path("mirror.yml"));
+  const MirrorFile m = readMirror(path("mirror.yml"));
+  EXPECT_NEAR(j.at("mirror").at("theta_deg").get<double>(), m.params.theta / kDeg, 1e-9);
+  EXPECT_NEAR(j.at("mirror").at("phi_deg").get<double>(), m.params.phi / kDeg, 1e-9);
+  EXPECT_NEAR(j.at("residual_px").at("mirror").get<double>(), m.rmsMirror, 1e-9);
+  // The mirror image is farther than the pattern itself.
+  EXPECT_LT(j.at("pattern_distance_mm").at("direct").get<double>(),
+            j.at("pattern_distance_mm").at("mirror").get<double>());
+  EXPECT_LT(angleDeg(mirrorNormal(m.params), mirrorNormal(f.truth)), 0.1);
 }
 
 TEST_F(MirrorCalibrateCli, BadInputIsAOneLineError) {

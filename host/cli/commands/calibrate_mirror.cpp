@@ -11,6 +11,7 @@
 #include "strand/geometry/mirror_calibration.hpp"
 #include "strand/geometry/mirror_side.hpp"
 #include "strand/geometry/rig_io.hpp"
+#include "strand/io/json.hpp"
 #include "strand/stage_registry.hpp"
 
 namespace strand::cli {
@@ -47,7 +48,7 @@ struct CalibrateMirrorArgs {
   std::optional<std::string> directRegion, mirrorRegion;
   float stepScale = 1.0f;
   int maxIterations = geometry::MirrorCalibrationOptions{}.maxIterations;
-  bool fixedPose = false;
+  bool fixedPose = false, json = false;
   std::optional<float> nominalDistance, nominalTheta, nominalPhi;
 };
 
@@ -137,18 +138,44 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   int labelling = 0;
   const auto c =
       geometry::calibrateMirrorFromGrid(camera, pattern, direct, mirrored, nominal, options, &labelling);
-  std::printf("calibrate-mirror: %s %dx%d found directly and in the mirror (mirror labelling %d)\n",
-              geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, labelling);
-  std::printf("pattern distance: direct %.1f mm, mirror %.1f mm (the mirror image is farther: sides agree)\n",
-              sideCheck.directDistance, sideCheck.mirrorDistance);
-  std::printf("start (%s): theta %.4f deg, phi %.4f deg, r %.3f mm\n", nominal ? "nominal" : "closed form",
-              c.initial.theta / kDeg, c.initial.phi / kDeg, c.initial.r);
-  std::printf("mirror: theta %.5f deg (+- %.5f), phi %.5f deg (+- %.5f), d %.4f mm (+- %.4f)\n",
-              c.params.theta / kDeg, c.stdDev(0) / kDeg, c.params.phi / kDeg, c.stdDev(1) / kDeg, c.distance,
-              c.stdDev(2));
-  std::printf("normal: (%.6f, %.6f, %.6f)\n", c.normal.x(), c.normal.y(), c.normal.z());
-  std::printf("residual: direct %.4f px, mirror %.4f px RMS; %d iterations, %s\n", c.rmsDirect, c.rmsMirror,
-              c.iterations, c.converged ? "converged" : "NOT converged");
+  if (args.json) {
+    io::Json j;
+    j["pattern"] = {{"kind", geometry::toString(pattern.kind)},
+                    {"grid", {pattern.grid.width, pattern.grid.height}},
+                    {"spacing_mm", io::jsonFloat(args.spacing)}};
+    j["mirror_labelling"] = labelling;
+    j["pattern_distance_mm"] = {{"direct", sideCheck.directDistance}, {"mirror", sideCheck.mirrorDistance}};
+    j["start"] = {{"kind", nominal ? "nominal" : "closed form"},
+                  {"theta_deg", c.initial.theta / kDeg},
+                  {"phi_deg", c.initial.phi / kDeg},
+                  {"r_mm", c.initial.r}};
+    j["mirror"] = {{"theta_deg", c.params.theta / kDeg},
+                   {"theta_sd_deg", c.stdDev(0) / kDeg},
+                   {"phi_deg", c.params.phi / kDeg},
+                   {"phi_sd_deg", c.stdDev(1) / kDeg},
+                   {"d_mm", c.distance},
+                   {"d_sd_mm", c.stdDev(2)},
+                   {"normal", {c.normal.x(), c.normal.y(), c.normal.z()}}};
+    j["residual_px"] = {{"direct", c.rmsDirect}, {"mirror", c.rmsMirror}};
+    j["iterations"] = c.iterations;
+    j["converged"] = c.converged;
+    j["out"] = c.converged ? io::Json(out) : io::Json();
+    std::printf("%s\n", io::dumpJson(j).c_str());
+  } else {
+    std::printf("calibrate-mirror: %s %dx%d found directly and in the mirror (mirror labelling %d)\n",
+                geometry::toString(pattern.kind), pattern.grid.width, pattern.grid.height, labelling);
+    std::printf(
+        "pattern distance: direct %.1f mm, mirror %.1f mm (the mirror image is farther: sides agree)\n",
+        sideCheck.directDistance, sideCheck.mirrorDistance);
+    std::printf("start (%s): theta %.4f deg, phi %.4f deg, r %.3f mm\n", nominal ? "nominal" : "closed form",
+                c.initial.theta / kDeg, c.initial.phi / kDeg, c.initial.r);
+    std::printf("mirror: theta %.5f deg (+- %.5f), phi %.5f deg (+- %.5f), d %.4f mm (+- %.4f)\n",
+                c.params.theta / kDeg, c.stdDev(0) / kDeg, c.params.phi / kDeg, c.stdDev(1) / kDeg,
+                c.distance, c.stdDev(2));
+    std::printf("normal: (%.6f, %.6f, %.6f)\n", c.normal.x(), c.normal.y(), c.normal.z());
+    std::printf("residual: direct %.4f px, mirror %.4f px RMS; %d iterations, %s\n", c.rmsDirect, c.rmsMirror,
+                c.iterations, c.converged ? "converged" : "NOT converged");
+  }
   require(c.converged, ErrorCode::InvalidArgument, "calibrate-mirror",
           "did not converge in " + std::to_string(c.iterations) +
               " iterations (try --solver lm, a smaller --step-scale, or a closer --nominal-distance); "
@@ -160,7 +187,7 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   file.iterations = c.iterations;
   file.converged = c.converged;
   geometry::writeMirror(out, file);
-  std::printf("wrote %s\n", out.c_str());
+  if (!args.json) std::printf("wrote %s\n", out.c_str());
   return 0;
 }
 
@@ -198,6 +225,7 @@ Command addCalibrateMirror(CLI::App& strand) {
   addFloat(*app, "--step-scale", args->stepScale, "Gauss-Newton step scale lambda, in (0, 1]")
       ->type_name("L");
   addInt(*app, "--max-iterations", args->maxIterations, "iteration limit")->type_name("N");
+  app->add_flag("--json", args->json, "print the result as one JSON object instead of the text lines");
   app->add_flag("--fixed-pose", args->fixedPose,
                 "keep the pattern pose of the direct view, refine the mirror only");
   addFloat(*app, "--nominal-distance", args->nominalDistance,

@@ -16,6 +16,7 @@
 #include "strand/device.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/backend_run.hpp"
+#include "strand/eval/backend_validation.hpp"
 #include "strand/eval/flow_eval_synthetic.hpp"
 #include "strand/eval/machine_info.hpp"
 #include "strand/eval/synthetic_scene.hpp"
@@ -40,6 +41,7 @@ struct DemoArgs {
   int frames = 20, warmup = 1, flowPairs = 3;
   int channel = -1;
   bool noBlur = false, json = false;
+  float toleranceScale = 1.0f;
   FrangiOptions frangi;
   BlurOptions blur;
   FlowOptions flow;
@@ -83,17 +85,6 @@ io::Json flowJson(const FlowParams& p) {
           {"omega", io::jsonFloat(p.omega)},
           {"presmooth", io::jsonFloat(p.presmooth)},
           {"border", p.border == FlowBorder::Clamp ? "clamp" : "mirror"}};
-}
-
-io::Json deviceJson(const DeviceInfo& d) {
-  return {{"name", d.name},
-          {"driver", d.driver},
-          {"api", d.api},
-          {"subgroup_size", d.subgroupSize},
-          {"fp16", d.fp16},
-          {"fp64", d.fp64},
-          {"float_atomics", d.floatAtomics},
-          {"compute_units", d.computeUnits}};
 }
 
 // The segmentation input: the user's frames, or the generated clip written
@@ -215,7 +206,17 @@ int runDemo(const DemoArgs& args) {
   report["flow_input"] = flowIn.description;
   report["warmup_frames"] = args.warmup;
   report["parameters"] = {{"frangi", frangiJson(frangi, blur)}, {"flow", flowJson(flow)}};
-  io::Json backends = io::Json::array(), segRuns = io::Json::array(), flowRuns = io::Json::array();
+  io::Json backends = io::Json::array(), segRuns = io::Json::array(), flowRuns = io::Json::array(),
+           validation = io::Json::array();
+  // strand validate's comparisons, on the clip's last frame with the demo's
+  // parameters: the cpu reference is computed once, here.
+  eval::ValidationParams vp;
+  vp.frangi = frangi;
+  if (blur) vp.blurSigma = blur->sigma;
+  vp.flow = flow;
+  vp.toleranceScale = io::jsonFloat(args.toleranceScale);
+  const eval::BackendValidator validator(eval::validationInputs(seg.frames.back(), seg.description), vp);
+  bool pass = true;
   std::vector<Part> parts;
 
   for (BackendKind kind : {BackendKind::Cpu, BackendKind::Vulkan, BackendKind::OpenCL}) {
@@ -224,12 +225,13 @@ int runDemo(const DemoArgs& args) {
     if (enumerateDevices(kind, &why).empty()) {
       std::fprintf(log, "  %-7s skipped: %s\n", name.c_str(), why.c_str());
       backends.push_back({{"backend", name}, {"status", "skipped"}, {"why", why}});
+      validation.push_back({{"backend", name}, {"skipped", true}, {"reason", why}});
       continue;
     }
     DeviceRequest req;
     req.backend = name;
     auto be = createBackend(req);
-    backends.push_back({{"backend", name}, {"status", "ran"}, {"device", deviceJson(be->info())}});
+    backends.push_back({{"backend", name}, {"status", "ran"}, {"device", eval::deviceJson(be->info())}});
 
     // Segmentation, with the overlay video of every frame.
     const std::string stem = (outDir / name).string();
@@ -274,12 +276,18 @@ int runDemo(const DemoArgs& args) {
     if (!epe.empty()) std::fprintf(log, ", mean EPE %.3f px", fj["epe_mean_px"].get<double>());
     std::fprintf(log, "\n");
     flowRuns.push_back(std::move(fj));
+
+    const eval::BackendValidation v = validator.validate(*be);
+    pass = pass && v.pass();
+    validation.push_back(v.toJson());
+    std::fprintf(log, "  %-7s validation against cpu: %s\n", name.c_str(), v.pass() ? "pass" : "FAIL");
   }
   if (!flowIn.truth.empty())
     io::writePicture((outDir / "flow_truth.png").string(), io::flowColourWheel(flowIn.truth.back().truth));
 
   parts.push_back({"segmentation", "ran", ""});
   parts.push_back({"optical flow", "ran", ""});
+  parts.push_back({"validation against the cpu path", "ran", ""});
   parts.push_back(
       {"stereo thread tracker", "skipped", "not built yet (issue 9: the tracker has not landed)"});
   parts.push_back(
@@ -290,11 +298,18 @@ int runDemo(const DemoArgs& args) {
   report["backends"] = std::move(backends);
   report["segmentation"] = std::move(segRuns);
   report["flow"] = std::move(flowRuns);
+  report["validation"] = std::move(validation);
+  report["pass"] = pass;
   report["flow_truth_picture"] = flowIn.truth.empty() ? io::Json() : io::Json("flow_truth.png");
   std::ofstream((outDir / "report.json").string()) << io::dumpJson(report, 2) << "\n";
   std::fprintf(log, "written to %s/ (report.json; make demo also writes report.html)\n",
                outDir.string().c_str());
   if (args.json) std::printf("%s\n", io::dumpJson(report).c_str());
+  if (!pass) {
+    std::fprintf(stderr,
+                 "strand demo: a backend is outside its tolerance against the cpu path (report.json)\n");
+    return kExitCheckFailed;
+  }
   return 0;
 }
 
@@ -318,6 +333,9 @@ Command addDemo(CLI::App& strand) {
   addInt(*app, "--flow-pairs", args->flowPairs, "timed flow pairs per backend")->type_name("N");
   app->add_flag("--no-blur", args->noBlur, "segment without the directional blur");
   app->add_flag("--json", args->json, "also print report.json on stdout (the commentary goes to stderr)");
+  addFloat(*app, "--tolerance-scale", args->toleranceScale,
+           "multiplies every validation tolerance (as strand validate; < 1 is stricter)")
+      ->type_name("S");
   addChannelOption(*app, args->channel);
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);

@@ -17,8 +17,6 @@
 namespace strand::cli {
 namespace {
 
-constexpr int kExitStageFailed = 3;
-
 struct ValidateArgs {
   DeviceRequest device;
   std::optional<std::string> input;
@@ -134,7 +132,7 @@ int runValidate(const ValidateArgs& args) {
     for (const auto& r : results) std::printf("%s\n", r.table().c_str());
     std::printf("%s\n", pass ? "pass" : "FAIL");
   }
-  return pass ? 0 : kExitStageFailed;
+  return pass ? 0 : kExitCheckFailed;
 }
 
 }  // namespace

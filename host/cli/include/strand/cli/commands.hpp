@@ -24,6 +24,10 @@ struct Command {
   std::function<int()> run;
 };
 
+// The exit code of a command whose checks ran and failed (strand validate,
+// strand demo): not bad input (2), not an internal failure (1).
+inline constexpr int kExitCheckFailed = 3;
+
 // Each adds its subcommand, with its options, to the `strand` app.
 Command addInfo(CLI::App& strand);
 Command addFrangi(CLI::App& strand);
