@@ -30,6 +30,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/flow_eval.hpp"
 #include "strand/eval/stage_bench.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/image_io.hpp"
@@ -50,7 +51,8 @@ struct Pair {
 };
 
 struct Row {
-  std::string method, device;
+  std::string method, backend, device;
+  strand::io::Json params;  // what produced the row
   int width = 0, height = 0;
   double wallMs = 0, deviceMs = -1;   // median over the pairs' medians
   std::map<std::string, double> epe;  // per pair
@@ -156,7 +158,9 @@ Row runStrand(const std::string& backendName, const std::vector<Pair>& pairs, in
   auto be = createBackend(req);
   Row row;
   row.method = "strand " + backendName;
+  row.backend = toString(be->kind());
   row.device = be->info().name;
+  row.params = {{"optical_flow", stageParamsJson("optical_flow", FlowParams{})}};
   row.width = w;
   row.height = h;
   PipelineOptions opt;
@@ -197,13 +201,16 @@ Row runOpenCv(const std::string& method, const std::vector<Pair>& pairs, int w, 
   Row row;
   row.width = w;
   row.height = h;
+  row.backend = "opencv";
   row.device = "OpenCV " CV_VERSION ", " + std::to_string(cv::getNumThreads()) + " threads";
   cv::Ptr<cv::DenseOpticalFlow> algo;
   if (method == "deepflow") {
     row.method = "OpenCV DeepFlow";
+    row.params = {{"deepflow", "cv::optflow::createOptFlow_DeepFlow() defaults"}};
     algo = cv::optflow::createOptFlow_DeepFlow();
   } else {
     row.method = "OpenCV DIS (medium)";
+    row.params = {{"dis", {{"preset", "medium"}}}};
     algo = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
   }
   std::vector<double> wall;
@@ -313,12 +320,14 @@ int main(int argc, char** argv) {
       }
       md += "\n";
       strand::io::Json j = {{"method", r.method},
+                            {"backend", r.backend},
                             {"device", r.device},
                             {"width", r.width},
                             {"height", r.height},
                             {"wall_ms", r.wallMs}};
       if (r.deviceMs >= 0) j["device_ms"] = r.deviceMs;
       j["epe_all"] = std::move(epe);
+      j["params"] = r.params;
       jrows.push_back(std::move(j));
     }
     const strand::io::Json out = {{"benchmark", "optical flow, Sintel pairs (EPE over all valid pixels)"},

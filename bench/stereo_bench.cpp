@@ -38,6 +38,7 @@
 #include "strand/eval/bench_inputs.hpp"
 #include "strand/eval/machine_info.hpp"
 #include "strand/eval/stage_bench.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/geometry/stereo_rectify.hpp"
 #include "strand/io/convert.hpp"
@@ -99,6 +100,17 @@ std::pair<double, double> timeWall(int frames, const std::function<void()>& fn) 
   return strand::eval::medianP90(ms);
 }
 
+// A baseline computes what the stage of its name computes on the bench
+// inputs: the same parameters (remap: the stage's defaults, constant border 0
+// as cv::remap's; the others the bench rig's cameras or Q).
+strand::io::Json baselineParams(const std::string& stage) {
+  strand::eval::SyntheticBenchInputs inputs;
+  std::any params;
+  if (stage == "project" || stage == "deproject") params = inputs.projection();
+  if (stage == "reproject") params = inputs.reprojection();
+  return {{stage, strand::eval::stageParamsJson(stage, params)}};
+}
+
 Row baselineRow(const std::string& stage, const std::string& backend, const std::string& device, int w, int h,
                 int frames, std::pair<double, double> t, const std::string& unit) {
   Row row;
@@ -109,6 +121,7 @@ Row baselineRow(const std::string& stage, const std::string& backend, const std:
   row.r.width = w;
   row.r.height = h;
   row.r.frames = frames;
+  row.r.params = baselineParams(stage);
   std::tie(row.r.medianMs, row.r.p90Ms) = t;
   row.items = static_cast<long>(w) * h;
   row.r.mpixPerS = row.items / (row.r.medianMs * 1000.0);

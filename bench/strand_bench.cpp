@@ -41,6 +41,7 @@
 #include "strand/eval/bench_inputs.hpp"
 #include "strand/eval/machine_info.hpp"
 #include "strand/eval/stage_bench.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/image_io.hpp"
@@ -344,6 +345,7 @@ void Bench::benchOpenCv(int w, int h, const Case& c) {
   row.r.width = w;
   row.r.height = h;
   row.r.frames = frames;
+  row.r.params = {{"frangi", strand::eval::stageParamsJson("frangi", params)}};
   std::tie(row.r.medianMs, row.r.p90Ms) = strand::eval::medianP90(total);
   row.r.mpixPerS = w * static_cast<double>(h) / (row.r.medianMs * 1000.0);
   row.filterMs = median(filter);
@@ -366,6 +368,10 @@ void Bench::benchSkimage(int w, int h) {
   row.r.width = w;
   row.r.height = h;
   row.r.frames = runs;
+  // skimage.filters.frangi's own parameters (bench/skimage_frangi.py): its
+  // gamma (our c) defaults to half the maximum Hessian norm.
+  row.r.params = {{"skimage.filters.frangi",
+                   {{"sigmas", {2}}, {"alpha", 0.5}, {"beta", 0.5}, {"gamma", "auto"}, {"black_ridges", false}}}};
   row.r.medianMs = row.r.p90Ms = row.r.mpixPerS = std::nan("");
   try {
     const fs::path png = out_ / ("scene_" + std::to_string(w) + "x" + std::to_string(h) + ".png");

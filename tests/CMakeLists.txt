@@ -47,3 +47,6 @@ if(EXISTS /usr/bin/python3)
 else()
   message(STATUS "SkimageComparison test not registered: /usr/bin/python3 not found")
 endif()
+
+# bench_cli_test writes its PNG folder and video under the build tree.
+target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/bench-cli-tmp")

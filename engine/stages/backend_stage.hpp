@@ -22,6 +22,7 @@ class BackendStage : public Stage {
       params_.validate();  // the parameters do not depend on the frame size
     }
   }
+  std::any parameters() const final { return params_; }
   void compute(StageContext& ctx) final {
     if (ctx.backend().kind() == BackendKind::Cpu) {
       computeCpu(ctx);

@@ -4,6 +4,7 @@
 
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
 #include "strand/pipeline.hpp"
 
@@ -29,6 +30,18 @@ io::Json StageBenchResult::toJson() const {
   j["p90_ms"] = p90Ms;
   j["mpix_per_s"] = mpixPerS;
   j["timing"] = timing;
+  if (framesInFlight > 0) {
+    j["warmup"] = warmup;
+    j["frames_in_flight"] = framesInFlight;
+  }
+  if (!params.is_null()) j["params"] = params;
+  if (!input.empty()) {
+    j["input"] = input;
+    j["input_kind"] = inputKind;
+    j["input_frames"] = inputFrames;
+  } else {
+    j["input"] = "synthetic";
+  }
   return j;
 }
 
@@ -66,11 +79,14 @@ StageBenchResult benchStage(Backend& backend, const StageBenchConfig& cfg) {
   return runBenchCase(backend, bench.build({cfg.width, cfg.height, &cfg.params, &inputs}), cfg);
 }
 
-StageBenchResult runBenchCase(Backend& backend, BenchCase c, const StageBenchConfig& cfg) {
+StageBenchResult runBenchCase(Backend& backend, BenchCase c, const StageBenchConfig& cfg,
+                              std::vector<std::map<std::string, Image>> frameInputs) {
   validateConfig(cfg);
+  if (frameInputs.empty()) frameInputs.push_back(std::move(c.inputs));
+  const io::Json params = stagesParamsJson(c.stages);
   PipelineOptions opt;
   opt.inputs.clear();
-  for (const auto& [name, img] : c.inputs) opt.inputs.push_back({name, img.channels()});
+  for (const auto& [name, img] : frameInputs.front()) opt.inputs.push_back({name, img.channels()});
   opt.framesInFlight = cfg.framesInFlight;
   opt.warmupFrames = cfg.warmup;
   opt.readback = c.readback;
@@ -92,9 +108,14 @@ StageBenchResult runBenchCase(Backend& backend, BenchCase c, const StageBenchCon
     samples.push_back(ms);
   };
   FramesInFlight<int> frames(cfg.framesInFlight, [&](int&, FrameResult& r) { record(r); });
-  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) frames.submit(p, c.inputs, i);
+  for (int i = 0; i < cfg.warmup + cfg.frames; ++i) frames.submit(p, frameInputs[i % frameInputs.size()], i);
   frames.drain(p);
-  return summarizeBench(backend, cfg.stage, cfg.wall, cfg.width, cfg.height, std::move(samples));
+  StageBenchResult r =
+      summarizeBench(backend, cfg.stage, cfg.wall, cfg.width, cfg.height, std::move(samples));
+  r.warmup = cfg.warmup;
+  r.framesInFlight = cfg.framesInFlight;
+  r.params = params;
+  return r;
 }
 
 }  // namespace strand::eval

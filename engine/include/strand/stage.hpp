@@ -4,6 +4,7 @@
 // between stages.
 #pragma once
 
+#include <any>
 #include <map>
 #include <memory>
 #include <string>
@@ -64,6 +65,9 @@ class Stage {
   // Checks parameters against the frame size; throws InvalidArgument.
   virtual void validate(int width, int height) const = 0;
   virtual void compute(StageContext& ctx) = 0;
+  // The Params the stage was made with (FrangiParams, ...), so that a
+  // benchmark record can say what produced it; empty for a stage without.
+  virtual std::any parameters() const { return {}; }
 };
 
 }  // namespace strand

@@ -41,6 +41,7 @@ io::Json parametersJson(const FlowParams& p, const Backend& backend, const std::
   j["device"] = backend.info().name;
   j["alpha"] = io::jsonFloat(p.alpha);
   j["gamma"] = io::jsonFloat(p.gamma);
+  j["epsilon"] = io::jsonFloat(p.epsilon);
   j["scale"] = io::jsonFloat(p.eta);
   j["levels"] = p.levels;
   j["min_size"] = p.minLevelSize;

@@ -4,6 +4,7 @@
 // submit-to-results per frame, upload and readback included.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,15 @@ struct StageBenchResult {
   std::string stage, backend, device, timing;
   int width = 0, height = 0, frames = 0;
   double medianMs = 0, p90Ms = 0, mpixPerS = 0;
+  // Set by runBenchCase (0: not a strand pipeline run, left out of the JSON).
+  int warmup = 0, framesInFlight = 0;
+  // {"frangi": {"sigmas": [2], ...}, ...}: the Params of every stage that ran
+  // (stage_params_json.hpp). Null when not known (left out of the JSON).
+  io::Json params;
+  // The user's frames (`strand bench STAGE --input`): the INPUT string, its
+  // kind and the distinct frames timed. Empty input: the synthetic inputs.
+  std::string input, inputKind;
+  int inputFrames = 0;
   io::Json toJson() const;
 };
 
@@ -40,7 +50,10 @@ struct StageBenchResult {
 StageBenchResult benchStage(Backend& backend, const StageBenchConfig& config);
 // The timing loop behind benchStage, for a case built by hand; config.stage
 // only names the result row.
-StageBenchResult runBenchCase(Backend& backend, BenchCase benchCase, const StageBenchConfig& config);
+// With frameInputs, frame i (warm-up included) submits frameInputs[i % size]
+// instead of benchCase.inputs (the user's frames, frame_bench_inputs.hpp).
+StageBenchResult runBenchCase(Backend& backend, BenchCase benchCase, const StageBenchConfig& config,
+                              std::vector<std::map<std::string, Image>> frameInputs = {});
 
 // The result row for per-frame samples (ms) of one stage on one backend;
 // width x height are the pixels (or samples) each frame processes.
