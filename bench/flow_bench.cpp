@@ -319,12 +319,8 @@ int main(int argc, char** argv) {
         epe[p.name] = r.epe.at(p.name);
       }
       md += "\n";
-      strand::io::Json j = {{"method", r.method},
-                            {"backend", r.backend},
-                            {"device", r.device},
-                            {"width", r.width},
-                            {"height", r.height},
-                            {"wall_ms", r.wallMs}};
+      strand::io::Json j = {{"method", r.method}, {"backend", r.backend}, {"device", r.device},
+                            {"width", r.width},   {"height", r.height},   {"wall_ms", r.wallMs}};
       if (r.deviceMs >= 0) j["device_ms"] = r.deviceMs;
       j["epe_all"] = std::move(epe);
       j["params"] = r.params;

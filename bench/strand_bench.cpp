@@ -370,8 +370,9 @@ void Bench::benchSkimage(int w, int h) {
   row.r.frames = runs;
   // skimage.filters.frangi's own parameters (bench/skimage_frangi.py): its
   // gamma (our c) defaults to half the maximum Hessian norm.
-  row.r.params = {{"skimage.filters.frangi",
-                   {{"sigmas", {2}}, {"alpha", 0.5}, {"beta", 0.5}, {"gamma", "auto"}, {"black_ridges", false}}}};
+  row.r.params = {
+      {"skimage.filters.frangi",
+       {{"sigmas", {2}}, {"alpha", 0.5}, {"beta", 0.5}, {"gamma", "auto"}, {"black_ridges", false}}}};
   row.r.medianMs = row.r.p90Ms = row.r.mpixPerS = std::nan("");
   try {
     const fs::path png = out_ / ("scene_" + std::to_string(w) + "x" + std::to_string(h) + ".png");
