@@ -53,8 +53,9 @@ TEST(JsonIo, DoublesRoundTripWithFullPrecision) {
 }
 
 TEST(JsonIo, KeysKeepInsertionOrder) {
-  const std::vector<std::string> expected{"stage",  "backend",   "device", "width",      "height",
-                                          "frames", "median_ms", "p90_ms", "mpix_per_s", "timing"};
+  // (a result built by hand: no warmup, frames_in_flight or params; the input is the synthetic one)
+  const std::vector<std::string> expected{"stage",     "backend", "device",     "width",  "height", "frames",
+                                          "median_ms", "p90_ms",  "mpix_per_s", "timing", "input"};
   io::Json j = sampleResult().toJson();
   j["case"] = "frangi-1";  // appended, as strand_bench does
   std::vector<std::string> keys;

@@ -80,6 +80,13 @@ io::Json asJson(const std::any& params, const std::string& stage) {
   return toJson(paramsFromAny<P>(params, stage));
 }
 
+bool describedStage(const std::string& stage) {
+  for (const char* s :
+       {"frangi", "directional_blur", "optical_flow", "remap", "project", "deproject", "reproject"})
+    if (stage == s) return true;
+  return false;
+}
+
 }  // namespace
 
 io::Json stageParamsJson(const std::string& stage, const std::any& params) {
@@ -94,7 +101,16 @@ io::Json stageParamsJson(const std::string& stage, const std::any& params) {
 
 io::Json stagesParamsJson(const std::vector<std::unique_ptr<Stage>>& stages) {
   io::Json j = io::Json::object();
-  for (const auto& s : stages) j[s->name()] = stageParamsJson(s->name(), s->parameters());
+  for (const auto& s : stages) {
+    const std::any params = s->parameters();
+    if (!params.has_value()) {
+      j[s->name()] = io::Json::object();  // a stage without parameters
+    } else if (describedStage(s->name())) {
+      j[s->name()] = stageParamsJson(s->name(), params);
+    } else {
+      j[s->name()] = nullptr;  // a stage this file does not describe yet: its record says so
+    }
+  }
   return j;
 }
 

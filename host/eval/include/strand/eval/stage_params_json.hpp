@@ -22,7 +22,9 @@ namespace strand::eval {
 io::Json stageParamsJson(const std::string& stage, const std::any& params);
 
 // {"frangi": {...}, "directional_blur": {...}}: each stage by name with the
-// Params it was made with (Stage::parameters()).
+// Params it was made with (Stage::parameters()); {} for a stage without
+// Params, null for one stageParamsJson does not know (a new stage: add it
+// there; tests/bench_params_test.cpp checks every registered one).
 io::Json stagesParamsJson(const std::vector<std::unique_ptr<Stage>>& stages);
 
 }  // namespace strand::eval
