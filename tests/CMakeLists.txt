@@ -54,3 +54,6 @@ if(TARGET strand_gpu_bench)
   target_compile_definitions(gpu_bench_test PRIVATE STRAND_GPU_BENCH_PATH="$<TARGET_FILE:strand_gpu_bench>")
   add_dependencies(gpu_bench_test strand_gpu_bench)
 endif()
+
+# bench_cli_test writes its PNG folder and video under the build tree.
+target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/bench-cli-tmp")

@@ -152,22 +152,6 @@ FlowParams FlowOptions::params() const {
   return p;
 }
 
-io::Json flowParamsJson(const FlowParams& p) {
-  io::Json j;
-  j["alpha"] = io::jsonFloat(p.alpha);
-  j["gamma"] = io::jsonFloat(p.gamma);
-  j["scale"] = io::jsonFloat(p.eta);
-  j["levels"] = p.levels;
-  j["min_size"] = p.minLevelSize;
-  j["outer"] = p.outerIterations;
-  j["inner"] = p.innerIterations;
-  j["solver"] = p.sorIterations;
-  j["omega"] = io::jsonFloat(p.omega);
-  j["presmooth"] = io::jsonFloat(p.presmooth);
-  j["border"] = p.border == FlowBorder::Clamp ? "clamp" : "mirror";
-  return j;
-}
-
 void addSequenceOptions(CLI::App& app, SequenceOptions& options, const std::string& overlayHelp) {
   const std::string group = "Sequences (INPUT: image, folder, 'glob*.png', video, camera:N)";
   addInt(app, "--start", options.start, "first frame index (0-based, default 0)")

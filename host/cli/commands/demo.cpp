@@ -19,6 +19,7 @@
 #include "strand/eval/backend_validation.hpp"
 #include "strand/eval/flow_eval_synthetic.hpp"
 #include "strand/eval/machine_info.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/eval/synthetic_scene.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/flow_visualize.hpp"
@@ -63,28 +64,9 @@ std::optional<BlurParams> demoBlur(const DemoArgs& args) {
 }
 
 io::Json frangiJson(const FrangiParams& p, const std::optional<BlurParams>& blur) {
-  io::Json sigmas = io::Json::array();
-  for (float s : p.sigmas) sigmas.push_back(io::jsonFloat(s));
-  return {{"sigmas", sigmas},
-          {"beta", io::jsonFloat(p.beta)},
-          {"c", p.cAuto ? io::Json("auto") : io::Json(io::jsonFloat(p.c))},
-          {"polarity", p.polarity == Polarity::Bright ? "bright" : "dark"},
-          {"blur", blur ? io::Json{{"sigma", io::jsonFloat(blur->sigma)},
-                                   {"mode", blur->mode == BlurMode::Sign ? "sign" : "tensor"}}
-                        : io::Json()}};
-}
-
-io::Json flowJson(const FlowParams& p) {
-  return {{"alpha", io::jsonFloat(p.alpha)},
-          {"gamma", io::jsonFloat(p.gamma)},
-          {"scale", io::jsonFloat(p.eta)},
-          {"levels", p.levels},
-          {"outer", p.outerIterations},
-          {"inner", p.innerIterations},
-          {"solver", p.sorIterations},
-          {"omega", io::jsonFloat(p.omega)},
-          {"presmooth", io::jsonFloat(p.presmooth)},
-          {"border", p.border == FlowBorder::Clamp ? "clamp" : "mirror"}};
+  io::Json j = eval::stageParamsJson("frangi", p);
+  j["blur"] = blur ? eval::stageParamsJson("directional_blur", *blur) : io::Json();
+  return j;
 }
 
 // The segmentation input: the user's frames, or the generated clip written
@@ -205,7 +187,8 @@ int runDemo(const DemoArgs& args) {
   report["input"] = seg.description;
   report["flow_input"] = flowIn.description;
   report["warmup_frames"] = args.warmup;
-  report["parameters"] = {{"frangi", frangiJson(frangi, blur)}, {"flow", flowJson(flow)}};
+  report["parameters"] = {{"frangi", frangiJson(frangi, blur)},
+                          {"flow", eval::stageParamsJson("optical_flow", flow)}};
   io::Json backends = io::Json::array(), segRuns = io::Json::array(), flowRuns = io::Json::array(),
            validation = io::Json::array();
   // strand validate's comparisons, on the clip's last frame with the demo's

@@ -9,6 +9,7 @@
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/flow_visualize.hpp"
@@ -39,7 +40,7 @@ io::Json parametersJson(const FlowParams& p, const Backend& backend, const std::
   j["input"] = input;
   j["backend"] = toString(backend.kind());
   j["device"] = backend.info().name;
-  j.update(flowParamsJson(p));
+  j.update(eval::stageParamsJson("optical_flow", p));
   return j;
 }
 

@@ -7,6 +7,7 @@
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
@@ -38,15 +39,8 @@ io::Json parametersJson(const FrangiParams& params, const std::optional<BlurPara
   j["input"] = input;
   j["backend"] = toString(backend.kind());
   j["device"] = backend.info().name;
-  io::Json sigmas = io::Json::array();
-  for (float s : params.sigmas) sigmas.push_back(io::jsonFloat(s));
-  j["sigmas"] = sigmas;
-  j["beta"] = io::jsonFloat(params.beta);
-  j["c"] = params.cAuto ? io::Json("auto") : io::Json(io::jsonFloat(params.c));
-  j["polarity"] = params.polarity == Polarity::Bright ? "bright" : "dark";
-  j["blur"] = blur ? io::Json{{"sigma", io::jsonFloat(blur->sigma)},
-                              {"mode", blur->mode == BlurMode::Sign ? "sign" : "tensor"}}
-                   : io::Json();
+  j.update(eval::stageParamsJson("frangi", params));
+  j["blur"] = blur ? eval::stageParamsJson("directional_blur", *blur) : io::Json();
   return j;
 }
 

@@ -13,6 +13,7 @@
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
@@ -381,7 +382,7 @@ int runMotionSegmentSequence(const MotionSegmentArgs& args) {
     j["input"] = input;
     j["backend"] = toString(backend->kind());
     j["device"] = backend->info().name;
-    j["flow"] = flowParamsJson(flowParams);
+    j["flow"] = eval::stageParamsJson("optical_flow", flowParams);
     io::Json sj = segmentationJson(seg);
     sj["temporal_prior"] =
         args.previous ? "--previous, then the previous pair's mask" : "the previous pair's mask";

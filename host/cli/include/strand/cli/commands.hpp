@@ -86,10 +86,6 @@ struct FlowOptions {
   FlowParams params() const;
 };
 void addFlowOptions(CLI::App& app, FlowOptions& options);
-// The flow parameters for the JSON outputs, named after their options:
-// alpha, gamma, scale, levels, min_size, outer, inner, solver, omega,
-// presmooth, border.
-io::Json flowParamsJson(const FlowParams& params);
 
 // What a command that takes a sequence reads and writes:
 // --start, --frames, --step, --fps (io::FrameRange and the timestamp
