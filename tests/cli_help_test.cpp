@@ -74,7 +74,7 @@ const std::map<std::string, Names>& expectedOptions() {
       {"triangulate", {"--rig", "--points", "--out", "--json"}},
       {"synth-thread",
        {"CASE", "--out", "--frames", "--size", "--fps", "--seed", "--video", "--diameter", "--blur",
-        "--noise"}},
+        "--noise", "--json", "--quiet"}},
       {"validate", join({{"--input", "--size", "--channel", "--tolerance-scale", "--json"},
                          kBackend,
                          kFrangi,

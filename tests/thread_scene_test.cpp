@@ -355,6 +355,21 @@ TEST_F(SynthThreadCli, WritesPairsRigAndTruth) {
       2 * 0.97, 0.01);
 }
 
+TEST_F(SynthThreadCli, JsonNamesWhatWasWritten) {
+  const test::CliRun r =
+      run("synth-thread crossing --json --quiet --out " + path("j") + " --frames 2 --size 128x96");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "--quiet: no progress: " << r.err;
+  const io::Json j = io::Json::parse(r.out, nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << r.out;
+  EXPECT_EQ(j.at("case"), "crossing");
+  EXPECT_EQ(j.at("frames"), 2);
+  EXPECT_EQ(j.at("threads"), 2);
+  EXPECT_EQ(filesIn(j.at("files").at("left").get<std::string>()), 2u);
+  EXPECT_EQ(geometry::readRig(j.at("files").at("rig").get<std::string>()).left.width, 128);
+  EXPECT_GT(j.at("length_mm").at("min").get<double>(), 10.0);
+}
+
 TEST_F(SynthThreadCli, WritesVideosWithVideo) {
   const test::CliRun r =
       run("synth-thread crossing --out " + path("v") + " --frames 2 --size 128x96 --video");

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "strand/cli/commands.hpp"
+#include "strand/cli/progress.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/synthetic_thread.hpp"
 #include "strand/geometry/rig_io.hpp"
@@ -25,7 +26,7 @@ struct SynthThreadArgs {
   std::string size = "640x480";
   double fps = 30.0;
   int seed = 1;
-  bool video = false;
+  bool video = false, json = false, quiet = false;
   double diameter = eval::ThreadSceneOptions{}.diameterMm;
   double blur = eval::ThreadSceneOptions{}.blurSigmaPx;
   double noise = eval::ThreadSceneOptions{}.noiseSigma;
@@ -66,6 +67,8 @@ static int runSynthThread(const SynthThreadArgs& args) {
   geometry::writeRig((out / "rig.yml").string(), scene.rig());
   double minLength = 1e300, maxLength = 0;
   std::size_t threadCount = 0;
+  Progress progress(stderr, Progress::modeForStderr(args.quiet), "synth-thread", args.frames,
+                    Progress::steadyClock());
   for (int frame = 0; frame < args.frames; ++frame) {
     const std::vector<tracking::ThreadCurve> threads = scene.threads(frame);
     const eval::StereoPicture pair = scene.render(frame, threads);
@@ -85,18 +88,43 @@ static int runSynthThread(const SynthThreadArgs& args) {
       minLength = std::min(minLength, t.length());
       maxLength = std::max(maxLength, t.length());
     }
+    progress.update(frame + 1);
   }
+  progress.finish(args.frames);
   left->close();
   right->close();
   truth.close();
   require(!truth.fail(), ErrorCode::Io, "--out", "cannot write " + (out / "truth.jsonl").string());
 
+  const geometry::StereoRig& rig = scene.rig();
+  if (args.json) {
+    io::Json j;
+    j["case"] = eval::toString(threadCase);
+    j["frames"] = args.frames;
+    j["width"] = options.width;
+    j["height"] = options.height;
+    j["fps"] = options.fps;
+    j["seed"] = args.seed;
+    j["threads"] = threadCount;
+    j["diameter_mm"] = options.diameterMm;
+    j["blur_px"] = options.blurSigmaPx;
+    j["noise"] = options.noiseSigma;
+    j["length_mm"] = {{"min", minLength}, {"max", maxLength}};
+    j["rig"] = {{"f_px", rig.left.K(0, 0)},
+                {"baseline_mm", rig.rightFromLeft.t.norm()},
+                {"working_depth_mm", eval::kWorkingDepthMm}};
+    j["files"] = {{"left", leftPath},
+                  {"right", rightPath},
+                  {"rig", (out / "rig.yml").string()},
+                  {"truth", (out / "truth.jsonl").string()}};
+    std::printf("%s\n", io::dumpJson(j).c_str());
+    return 0;
+  }
   std::printf(
       "%s: %d frame%s of %dx%d at %g fps (seed %d), %zu thread%s, %.1f mm diameter, length %.1f..%.1f mm\n",
       eval::toString(threadCase), args.frames, args.frames == 1 ? "" : "s", options.width, options.height,
       options.fps, args.seed, threadCount, threadCount == 1 ? "" : "s", options.diameterMm, minLength,
       maxLength);
-  const geometry::StereoRig& rig = scene.rig();
   std::printf("rig: f %.1f px, baseline %.1f mm, working depth %.0f mm\n", rig.left.K(0, 0),
               rig.rightFromLeft.t.norm(), eval::kWorkingDepthMm);
   std::printf("-> %s/ (%s, %s, rig.yml, truth.jsonl)\n", out.string().c_str(),
@@ -118,6 +146,8 @@ Command addSynthThread(CLI::App& strand) {
   addFloat(*app, "--fps", args->fps, "frame rate (the motion's time base)")->type_name("F");
   addInt(*app, "--seed", args->seed, "texture and noise seed")->type_name("S");
   app->add_flag("--video", args->video, "write left.avi and right.avi (MJPG) instead of PNG folders");
+  app->add_flag("--json", args->json, "print what was written as one JSON object instead of the text lines");
+  app->add_flag("--quiet", args->quiet, "no progress on stderr");
   addFloat(*app, "--diameter", args->diameter, "thread diameter (mm)")->type_name("MM");
   addFloat(*app, "--blur", args->blur, "Gaussian blur sigma (px)")->type_name("PX");
   addFloat(*app, "--noise", args->noise, "noise sigma (grey levels)")->type_name("SIGMA");
