@@ -4,6 +4,7 @@
 file(GLOB command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
 add_library(strand_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/app.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli.cpp
                               ${CMAKE_CURRENT_SOURCE_DIR}/options.cpp ${CMAKE_CURRENT_SOURCE_DIR}/progress.cpp
+                              ${CMAKE_CURRENT_SOURCE_DIR}/flow_pairs.cpp
                               ${CMAKE_CURRENT_SOURCE_DIR}/value_stats.cpp ${command_sources})
 target_include_directories(strand_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # strand --version; a definition on the one file that prints it, so a version

@@ -6,11 +6,11 @@
 #include <filesystem>
 
 #include "strand/cli/commands.hpp"
+#include "strand/cli/flow_pairs.hpp"
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
-#include "strand/frames_in_flight.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/flow_visualize.hpp"
 #include "strand/io/image_io.hpp"
@@ -45,11 +45,6 @@ io::Json parametersJson(const FlowParams& p, const Backend& backend, const std::
 }
 
 // A pair in the pipeline: frame -> next.
-struct PairInFlight {
-  int frame = 0, next = 0;
-  double timestampMs = 0;
-};
-
 int runFlowSequence(const FlowArgs& args) {
   namespace fs = std::filesystem;
   const std::string input = *args.frame1;
@@ -72,65 +67,41 @@ int runFlowSequence(const FlowArgs& args) {
     overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(source->info()), "flow", "--overlay");
   auto backend = openBackend(args.device);
 
-  PipelineOptions options;
-  options.inputs = {{"previous", 1}, {"image", 1}};
-  options.framesInFlight = 2;
-  options.warmupFrames = 0;
-  options.readback = {"flow"};
-  std::unique_ptr<Pipeline> pipeline;  // sized on the first frame
   const std::optional<int> frames = source->info().frames;
   Progress progress(stderr, Progress::modeForStderr(seq.quiet), "flow",
                     frames ? std::optional<int>(std::max(0, *frames - 1)) : std::nullopt,
                     Progress::steadyClock(), 1.0, "pair");
-  int pairs = 0;
   double meanSum = 0, peak = 0;
-  // Two pairs in flight: pair t+1 computes while pair t is written.
-  FramesInFlight<PairInFlight> inFlight(options.framesInFlight, [&](PairInFlight& p, FrameResult& r) {
-    const Image& flow = r.outputs.at("flow");
-    if (images) io::writeFlo((fs::path(*outDir) / io::frameFileName(p.frame, "flow", ".flo")).string(), flow);
-    if (overlay) overlay->write(io::flowColourWheel(flow), p.frame);
-    const FlowMagnitude m = flowMagnitude(flow);
-    meanSum += m.mean;
-    peak = std::max(peak, m.max);
-    ++pairs;
-    if (seq.json) {
-      io::Json j;
-      j["record"] = "pair";
-      j["frame"] = p.frame;
-      j["next"] = p.next;
-      j["timestamp_ms"] = p.timestampMs;
-      j["mean_px"] = m.mean;
-      j["max_px"] = m.max;
-      j["ms"] = timingsJson(r.stageTimes);
-      std::printf("%s\n", io::dumpJson(j).c_str());
-    }
-    progress.update(pairs);
-  });
+  int done = 0;
   const auto clock = Progress::steadyClock();
   const double t0 = clock();
-  std::optional<io::Frame> previous;
-  Image previousGrey;
-  int width = 0, height = 0;
-  while (auto frame = source->next()) {
-    Image g = frame->grey(grey);
-    if (previous) {
-      if (!pipeline) {
-        width = g.width();
-        height = g.height();
-        params.validate(width, height);
-        pipeline = std::make_unique<Pipeline>(*backend, width, height, options);
-        pipeline->add(makeOpticalFlowStage(params));
-      }
-      inFlight.submit(*pipeline, {{"previous", previousGrey}, {"image", g}},
-                      {previous->index, frame->index, previous->timestampMs});
-    }
-    previous = std::move(frame);
-    previousGrey = std::move(g);
-  }
-  if (pipeline) inFlight.drain(*pipeline);
-  require(pairs > 0, ErrorCode::InvalidArgument, input,
-          std::string("flow needs at least two frames; ") + (seq.frames ? "the range" : "the input") +
-              " gave " + (previous ? "one" : "none"));
+  FlowPairOptions pairOptions;
+  pairOptions.grey = grey;
+  pairOptions.command = "flow";
+  pairOptions.rangeGiven = seq.frames.has_value();
+  const FlowPairStream stream =
+      streamFlowPairs(*source, *backend, params, pairOptions, [&](FlowPair& p, FrameResult& r) {
+        const Image& flow = r.outputs.at("flow");
+        if (images)
+          io::writeFlo((fs::path(*outDir) / io::frameFileName(p.frame, "flow", ".flo")).string(), flow);
+        if (overlay) overlay->write(io::flowColourWheel(flow), p.frame);
+        const FlowMagnitude m = flowMagnitude(flow);
+        meanSum += m.mean;
+        peak = std::max(peak, m.max);
+        if (seq.json) {
+          io::Json j;
+          j["record"] = "pair";
+          j["frame"] = p.frame;
+          j["next"] = p.next;
+          j["timestamp_ms"] = p.timestampMs;
+          j["mean_px"] = m.mean;
+          j["max_px"] = m.max;
+          j["ms"] = timingsJson(r.stageTimes);
+          std::printf("%s\n", io::dumpJson(j).c_str());
+        }
+        progress.update(++done);
+      });
+  const int pairs = stream.pairs, width = stream.width, height = stream.height;
   progress.finish(pairs);
   if (overlay) overlay->close();
   const double seconds = clock() - t0;

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "strand/cli/commands.hpp"
+#include "strand/cli/flow_pairs.hpp"
 #include "strand/cli/progress.hpp"
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
@@ -243,14 +244,8 @@ int runMotionSegmentPair(const MotionSegmentArgs& args) {
 
 // A pair in the pipeline: frame -> next, and frame's grey picture for the
 // overlay (empty without one).
-struct PairInFlight {
-  int frame = 0, next = 0;
-  double timestampMs = 0;
-  Image grey;
-};
-
 // One JSON Lines record for a sequence's pair.
-io::Json pairRecord(const PairInFlight& f, const PairAnalysis& p, const std::vector<Timing>& stageTimes) {
+io::Json pairRecord(const FlowPair& f, const PairAnalysis& p, const std::vector<Timing>& stageTimes) {
   const motion::RegionAxis& axis = p.axis;
   io::Json j;
   j["record"] = "pair";
@@ -309,66 +304,45 @@ int runMotionSegmentSequence(const MotionSegmentArgs& args) {
     overlay = io::openPictureSink(*seq.overlay, seq.overlayFps(source->info()), "motion", "--overlay");
   auto backend = openBackend(args.device);
 
-  PipelineOptions options;
-  options.inputs = {{"previous", 1}, {"image", 1}};
-  options.framesInFlight = 2;
-  options.warmupFrames = 0;
-  options.readback = {"flow"};
-  std::unique_ptr<Pipeline> pipeline;  // sized on the first frame
   const std::optional<int> frames = source->info().frames;
   Progress progress(stderr, Progress::modeForStderr(seq.quiet), "motion-segment",
                     frames ? std::optional<int>(std::max(0, *frames - 1)) : std::nullopt,
                     Progress::steadyClock(), 1.0, "pair");
-  int pairs = 0, detected = 0;
+  int done = 0, detected = 0;
   const auto file = [](const std::string& folder, int index, const char* what, const char* ext) {
     return (fs::path(folder) / io::frameFileName(index, what, ext)).string();
   };
-  // Two pairs in flight: the flow of pair t+1 computes while pair t is
-  // segmented, in order, so each pair has the mask of the one before.
-  FramesInFlight<PairInFlight> inFlight(options.framesInFlight, [&](PairInFlight& f, FrameResult& r) {
-    const Image& flow = r.outputs.at("flow");
-    const PairAnalysis p = analysePair(flow, seg, previous);
-    if (images) {
-      motion::writeMaskPicture(file(*outDir, f.frame, "mask", ".png"), p.seg.mask);
-      if (args.flowOut) io::writeFloatTiff(file(*args.flowOut, f.frame, "flow", ".tif"), flow);
-      if (args.residualOut)
-        io::writeFloatTiff(file(*args.residualOut, f.frame, "residual", ".tif"), p.residual);
-    }
-    if (overlay) overlay->write(motion::motionOverlay(f.grey, p.seg.mask, p.axis), f.frame);
-    previous = p.seg.mask;
-    ++pairs;
-    detected += p.axis.valid() ? 1 : 0;
-    if (seq.json) std::printf("%s\n", io::dumpJson(pairRecord(f, p, r.stageTimes)).c_str());
-    progress.update(pairs);
-  });
   const auto clock = Progress::steadyClock();
   const double t0 = clock();
-  std::optional<io::Frame> last;
-  Image lastGrey;
-  int width = 0, height = 0;
-  while (auto frame = source->next()) {
-    Image g = frame->grey(grey);
-    if (last) {
-      if (!pipeline) {
-        width = g.width();
-        height = g.height();
-        flowParams.validate(width, height);
-        require(previous.empty() || (previous.width() == width && previous.height() == height),
-                ErrorCode::InvalidImage, args.previous.value_or("--previous"),
-                "previous mask must have the frames' size");
-        pipeline = std::make_unique<Pipeline>(*backend, width, height, options);
-        pipeline->add(makeOpticalFlowStage(flowParams));
-      }
-      inFlight.submit(*pipeline, {{"previous", lastGrey}, {"image", g}},
-                      {last->index, frame->index, last->timestampMs, overlay ? lastGrey : Image()});
-    }
-    last = std::move(frame);
-    lastGrey = std::move(g);
-  }
-  if (pipeline) inFlight.drain(*pipeline);
-  require(pairs > 0, ErrorCode::InvalidArgument, input,
-          std::string("motion-segment needs at least two frames; ") +
-              (seq.frames ? "the range" : "the input") + " gave " + (last ? "one" : "none"));
+  FlowPairOptions pairOptions;
+  pairOptions.grey = grey;
+  pairOptions.keepGrey = overlay != nullptr;
+  pairOptions.command = "motion-segment";
+  pairOptions.rangeGiven = seq.frames.has_value();
+  pairOptions.onSize = [&](int width, int height) {
+    require(previous.empty() || (previous.width() == width && previous.height() == height),
+            ErrorCode::InvalidImage, args.previous.value_or("--previous"),
+            "previous mask must have the frames' size");
+  };
+  // The flow of pair t+1 computes while pair t is segmented, in order, so
+  // each pair has the mask of the one before.
+  const FlowPairStream stream =
+      streamFlowPairs(*source, *backend, flowParams, pairOptions, [&](FlowPair& f, FrameResult& r) {
+        const Image& flow = r.outputs.at("flow");
+        const PairAnalysis p = analysePair(flow, seg, previous);
+        if (images) {
+          motion::writeMaskPicture(file(*outDir, f.frame, "mask", ".png"), p.seg.mask);
+          if (args.flowOut) io::writeFloatTiff(file(*args.flowOut, f.frame, "flow", ".tif"), flow);
+          if (args.residualOut)
+            io::writeFloatTiff(file(*args.residualOut, f.frame, "residual", ".tif"), p.residual);
+        }
+        if (overlay) overlay->write(motion::motionOverlay(f.grey, p.seg.mask, p.axis), f.frame);
+        previous = p.seg.mask;
+        detected += p.axis.valid() ? 1 : 0;
+        if (seq.json) std::printf("%s\n", io::dumpJson(pairRecord(f, p, r.stageTimes)).c_str());
+        progress.update(++done);
+      });
+  const int pairs = stream.pairs, width = stream.width, height = stream.height;
   progress.finish(pairs);
   if (overlay) overlay->close();
   const double seconds = clock() - t0;
