@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "strand/eval/backend_validation.hpp"
 #include "strand/eval/bench_inputs.hpp"
 #include "strand/geometry/camera.hpp"
 #include "strand/geometry/projection.hpp"
@@ -65,16 +66,7 @@ inline geometry::CurveFrame randomFrame(std::mt19937& rng) {
 inline std::map<std::string, Image> runStage(Backend& backend, std::unique_ptr<Stage> stage,
                                              const std::map<std::string, Image>& inputs,
                                              const std::vector<std::string>& readback) {
-  PipelineOptions opt;
-  opt.inputs.clear();
-  for (const auto& [name, img] : inputs) opt.inputs.push_back({name, img.channels()});
-  opt.framesInFlight = 1;
-  opt.warmupFrames = 0;
-  opt.readback = readback;
-  const Image& first = inputs.begin()->second;
-  Pipeline p(backend, first.width(), first.height(), opt);
-  p.add(std::move(stage));
-  return p.wait(p.submit(inputs)).outputs;
+  return eval::runStageOnce(backend, std::move(stage), inputs, readback);
 }
 
 // Curve frames as the four 3-channel sample images of the projection stages.

@@ -11,6 +11,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/bench_inputs.hpp"
 #include "strand/eval/orientation.hpp"
+#include "strand/eval/stage_params_json.hpp"
 #include "strand/eval/tolerances.hpp"
 #include "strand/pipeline.hpp"
 #include "strand/remap.hpp"
@@ -27,21 +28,6 @@ const std::vector<std::string> kProjectPorts = {
 const std::vector<std::string> kDeprojectPorts = {"displacement", "coefficients", "deprojection_residual",
                                                   "deprojection_valid"};
 const std::vector<std::string> kReprojectPorts = {"xyz", "xyz_valid"};
-
-std::map<std::string, Image> runOneStage(Backend& backend, std::unique_ptr<Stage> stage,
-                                         const std::map<std::string, Image>& inputs,
-                                         const std::vector<std::string>& readback) {
-  PipelineOptions opt;
-  opt.inputs.clear();
-  for (const auto& [name, img] : inputs) opt.inputs.push_back({name, img.channels()});
-  opt.framesInFlight = 1;
-  opt.warmupFrames = 0;
-  opt.readback = readback;
-  const Image& first = inputs.begin()->second;
-  Pipeline p(backend, first.width(), first.height(), opt);
-  p.add(std::move(stage));
-  return p.wait(p.submit(inputs)).outputs;
-}
 
 double maxAbsOf(const Image& a) {
   double m = 0;
@@ -125,7 +111,7 @@ Image shifted(const Image& img, float dx, float dy) {
   auto cpu = createBackend({"cpu", "", false});
   RemapParams p;
   p.border = RemapBorder::Replicate;
-  return runOneStage(*cpu, makeRemapStage(p), {{"image", img}, {"map", map}}, {"remapped"}).at("remapped");
+  return runStageOnce(*cpu, makeRemapStage(p), {{"image", img}, {"map", map}}, {"remapped"}).at("remapped");
 }
 
 const char* modeName(BlurMode m) {
@@ -144,36 +130,10 @@ FrangiParams multiScale(const FrangiParams& p) {
   return m;
 }
 
-io::Json floats(const std::vector<float>& v) {
-  io::Json a = io::Json::array();
-  for (float x : v) a.push_back(io::jsonFloat(x));
-  return a;
-}
-
-io::Json frangiJson(const FrangiParams& p, const std::optional<BlurParams>& blur) {
-  io::Json j;
-  j["sigmas"] = floats(p.sigmas);
-  j["beta"] = io::jsonFloat(p.beta);
-  j["c"] = p.cAuto ? io::Json("auto") : io::Json(io::jsonFloat(p.c));
-  j["polarity"] = p.polarity == Polarity::Bright ? "bright" : "dark";
-  j["blur"] =
-      blur ? io::Json{{"sigma", io::jsonFloat(blur->sigma)}, {"mode", modeName(blur->mode)}} : io::Json();
-  return j;
-}
-
 io::Json flowJson(const FlowParams& p) {
-  return {{"alpha", io::jsonFloat(p.alpha)},
-          {"gamma", io::jsonFloat(p.gamma)},
-          {"scale", io::jsonFloat(p.eta)},
-          {"levels", p.levels},
-          {"min_size", p.minLevelSize},
-          {"outer", p.outerIterations},
-          {"inner", p.innerIterations},
-          {"solver", p.sorIterations},
-          {"omega", io::jsonFloat(p.omega)},
-          {"presmooth", io::jsonFloat(p.presmooth)},
-          {"border", p.border == FlowBorder::Clamp ? "clamp" : "mirror"},
-          {"motion", {io::jsonFloat(kValidationMotionX), io::jsonFloat(kValidationMotionY)}}};
+  io::Json j = stageParamsJson("optical_flow", p);
+  j["motion"] = {io::jsonFloat(kValidationMotionX), io::jsonFloat(kValidationMotionY)};
+  return j;
 }
 
 }  // namespace
@@ -227,16 +187,16 @@ BackendValidator::Outputs runAll(Backend& backend, const ValidationInputs& in, c
   for (BlurMode mode : p.blurModes)
     out.blurred.push_back(segment(backend, in.image, multiScale(p.frangi), BlurParams{p.blurSigma, mode}));
   out.flow = estimateFlow(backend, in.image, in.moved, p.flow);
-  out.remapped = runOneStage(backend, makeRemapStage(RemapParams{}),
-                             {{"image", in.image}, {"map", in.remapMap}}, {"remapped"})
+  out.remapped = runStageOnce(backend, makeRemapStage(RemapParams{}),
+                              {{"image", in.image}, {"map", in.remapMap}}, {"remapped"})
                      .at("remapped");
   std::map<std::string, Image> samples = in.curveSamples;
   samples.erase("left_displacement");
   samples.erase("right_displacement");
-  out.project = runOneStage(backend, makeProjectStage(in.projection), samples, kProjectPorts);
-  out.deproject = runOneStage(backend, makeDeprojectStage(in.projection), in.curveSamples, kDeprojectPorts);
-  out.reproject = runOneStage(backend, makeReprojectStage(in.reprojection), {{"disparity", in.disparity}},
-                              kReprojectPorts);
+  out.project = runStageOnce(backend, makeProjectStage(in.projection), samples, kProjectPorts);
+  out.deproject = runStageOnce(backend, makeDeprojectStage(in.projection), in.curveSamples, kDeprojectPorts);
+  out.reproject = runStageOnce(backend, makeReprojectStage(in.reprojection), {{"disparity", in.disparity}},
+                               kReprojectPorts);
   return out;
 }
 
@@ -304,6 +264,8 @@ io::Json deviceJson(const DeviceInfo& d) {
           {"fp64", d.fp64},
           {"float_atomics", d.floatAtomics},
           {"global_memory_mib", static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0)},
+          {"max_workgroup_invocations", d.maxWorkgroupInvocations},
+          {"shared_memory_bytes", d.sharedMemoryBytes},
           {"compute_units", d.computeUnits}};
 }
 
@@ -391,7 +353,7 @@ BackendValidation BackendValidator::validate(Backend& backend) const {
   const auto addFrangi = [&](const std::string& stage, const SegmentationResult& a,
                              const SegmentationResult& b, const FrangiParams& p) {
     const FrangiDifference d = frangiDifference(a, b);
-    const io::Json params = frangiJson(p, std::nullopt);
+    const io::Json params = segmentationParamsJson(p, std::nullopt);
     add(stage, "vesselness", "max|diff| / max|V_cpu|", d.vesselness, tolerance::kFrangiVesselness, params);
     add(stage, "direction", "max angle, degrees, where V_cpu > 1% of max", d.directionDeg,
         tolerance::kFrangiDirectionDeg, params);
@@ -403,7 +365,8 @@ BackendValidation BackendValidator::validate(Backend& backend) const {
   for (std::size_t i = 0; i < params_.blurModes.size(); ++i) {
     const BlurMode mode = params_.blurModes[i];
     const std::string stage = std::string("blur_") + modeName(mode);
-    const io::Json params = frangiJson(multiScale(params_.frangi), BlurParams{params_.blurSigma, mode});
+    const io::Json params =
+        segmentationParamsJson(multiScale(params_.frangi), BlurParams{params_.blurSigma, mode});
     const Image& a = ref.blurred[i].blurred;
     const Image& b = got.blurred[i].blurred;
     // A rounding flip of the sign mode's test moves a pixel by far more than
@@ -437,6 +400,21 @@ BackendValidation BackendValidator::validate(Backend& backend) const {
   add("reproject", "valid", "pixels whose validity flag differs",
       differingValues(ref.reproject.at("xyz_valid"), got.reproject.at("xyz_valid")), 0.0, q);
   return v;
+}
+
+std::map<std::string, Image> runStageOnce(Backend& backend, std::unique_ptr<Stage> stage,
+                                          const std::map<std::string, Image>& inputs,
+                                          const std::vector<std::string>& readback) {
+  PipelineOptions opt;
+  opt.inputs.clear();
+  for (const auto& [name, img] : inputs) opt.inputs.push_back({name, img.channels()});
+  opt.framesInFlight = 1;
+  opt.warmupFrames = 0;
+  opt.readback = readback;
+  const Image& first = inputs.begin()->second;
+  Pipeline p(backend, first.width(), first.height(), opt);
+  p.add(std::move(stage));
+  return p.wait(p.submit(inputs)).outputs;
 }
 
 }  // namespace strand::eval

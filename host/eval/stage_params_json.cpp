@@ -89,6 +89,12 @@ bool describedStage(const std::string& stage) {
 
 }  // namespace
 
+io::Json segmentationParamsJson(const FrangiParams& frangi, const std::optional<BlurParams>& blur) {
+  io::Json j = toJson(frangi);
+  j["blur"] = blur ? toJson(*blur) : io::Json();
+  return j;
+}
+
 io::Json stageParamsJson(const std::string& stage, const std::any& params) {
   if (stage == "frangi") return asJson<FrangiParams>(params, stage);
   if (stage == "directional_blur") return asJson<BlurParams>(params, stage);

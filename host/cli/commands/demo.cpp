@@ -63,12 +63,6 @@ std::optional<BlurParams> demoBlur(const DemoArgs& args) {
   return BlurParams{1.5f, BlurMode::Sign};
 }
 
-io::Json frangiJson(const FrangiParams& p, const std::optional<BlurParams>& blur) {
-  io::Json j = eval::stageParamsJson("frangi", p);
-  j["blur"] = blur ? eval::stageParamsJson("directional_blur", *blur) : io::Json();
-  return j;
-}
-
 // The segmentation input: the user's frames, or the generated clip written
 // as a video and read back through the same input layer a user's video
 // goes through.
@@ -187,7 +181,7 @@ int runDemo(const DemoArgs& args) {
   report["input"] = seg.description;
   report["flow_input"] = flowIn.description;
   report["warmup_frames"] = args.warmup;
-  report["parameters"] = {{"frangi", frangiJson(frangi, blur)},
+  report["parameters"] = {{"frangi", eval::segmentationParamsJson(frangi, blur)},
                           {"flow", eval::stageParamsJson("optical_flow", flow)}};
   io::Json backends = io::Json::array(), segRuns = io::Json::array(), flowRuns = io::Json::array(),
            validation = io::Json::array();

@@ -39,8 +39,7 @@ io::Json parametersJson(const FrangiParams& params, const std::optional<BlurPara
   j["input"] = input;
   j["backend"] = toString(backend.kind());
   j["device"] = backend.info().name;
-  j.update(eval::stageParamsJson("frangi", params));
-  j["blur"] = blur ? eval::stageParamsJson("directional_blur", *blur) : io::Json();
+  j.update(eval::segmentationParamsJson(params, blur));
   return j;
 }
 

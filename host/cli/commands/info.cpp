@@ -3,6 +3,7 @@
 
 #include "strand/cli/commands.hpp"
 #include "strand/device.hpp"
+#include "strand/eval/backend_validation.hpp"
 #include "strand/io/json.hpp"
 #include "strand/stage_registry.hpp"
 
@@ -55,19 +56,7 @@ static int runInfo(const InfoArgs& args) {
     text += std::string(toString(k)) + ": " + (devs.empty() ? "unavailable (" + why + ")" : "") + "\n";
     io::Json list = io::Json::array();
     for (const auto& d : devs) {
-      list.push_back({{"index", d.index},
-                      {"name", d.name},
-                      {"type", toString(d.type)},
-                      {"driver", d.driver},
-                      {"api", d.api},
-                      {"subgroup_size", d.subgroupSize},
-                      {"fp16", d.fp16},
-                      {"fp64", d.fp64},
-                      {"float_atomics", d.floatAtomics},
-                      {"global_memory_mib", static_cast<double>(d.globalMemoryBytes) / (1024.0 * 1024.0)},
-                      {"max_workgroup_invocations", d.maxWorkgroupInvocations},
-                      {"shared_memory_bytes", d.sharedMemoryBytes},
-                      {"compute_units", d.computeUnits}});
+      list.push_back(eval::deviceJson(d));
       char line[512];
       std::snprintf(line, sizeof line,
                     "  #%d %s [%s]\n     driver: %s | api: %s\n     subgroup %u, fp16 %s, fp64 %s, "

@@ -96,6 +96,12 @@ double blurDifference(const Image& ref, const Image& got, double outlierFraction
 // Mean over pixels of |flow - flow_ref|, pixels.
 double meanEndpointDifference(const Image& ref, const Image& got);
 
+// One frame of one stage over `inputs` (all the same size, one port each),
+// on a one-slot pipeline; returns the named read-back outputs.
+std::map<std::string, Image> runStageOnce(Backend& backend, std::unique_ptr<Stage> stage,
+                                          const std::map<std::string, Image>& inputs,
+                                          const std::vector<std::string>& readback);
+
 // The device as its driver reports it, for self-contained reports.
 io::Json deviceJson(const DeviceInfo& device);
 

@@ -7,9 +7,12 @@
 
 #include <any>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "strand/directional_blur.hpp"
+#include "strand/frangi.hpp"
 #include "strand/io/json.hpp"
 #include "strand/stage.hpp"
 
@@ -20,6 +23,10 @@ namespace strand::eval {
 // any gives the stage's defaults. Throws InvalidArgument naming the stage
 // when the any holds another type or the stage is unknown.
 io::Json stageParamsJson(const std::string& stage, const std::any& params);
+
+// The segmentation's parameters as the frangi command and its summaries
+// write them: the Frangi keys plus "blur" ({sigma, mode}, or null).
+io::Json segmentationParamsJson(const FrangiParams& frangi, const std::optional<BlurParams>& blur);
 
 // {"frangi": {...}, "directional_blur": {...}}: each stage by name with the
 // Params it was made with (Stage::parameters()); {} for a stage without
