@@ -75,6 +75,7 @@ const std::map<std::string, Names>& expectedOptions() {
       {"synth-thread",
        {"CASE", "--out", "--frames", "--size", "--fps", "--seed", "--video", "--diameter", "--blur",
         "--noise", "--json", "--quiet"}},
+      {"synth-needle", {"--out", "--frames", "--size", "--fps", "--seed", "--video", "--json", "--quiet"}},
       {"validate", join({{"--input", "--size", "--channel", "--tolerance-scale", "--json"},
                          kBackend,
                          kFrangi,
