@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
@@ -98,7 +99,7 @@ TEST(NeedleScene, NominalCalibrationIsOffByTheDocumentedAmount) {
     const nd::ActuatorFeedback f = scene.feedbackAt(time);
     const Eigen::Vector2d d = nd::forwardKinematics(n, f) - nd::forwardKinematics(t, f);
     const double radius = t.p_l * f.length_mm + t.l_off;
-    const double rotation = radius * 2 * std::sin(o.nominalThetaOffError * M_PI / 360.0);
+    const double rotation = radius * 2 * std::sin(o.nominalThetaOffError * std::numbers::pi / 360.0);
     EXPECT_LE((d - shift).norm(), rotation * 1.0 + 1e-9) << time;
     EXPECT_GE((d - shift).norm(), rotation * t.y_scale - 1e-9) << time;
     EXPECT_GT(d.norm(), 1.0) << "the nominal calibration must be visibly wrong";
