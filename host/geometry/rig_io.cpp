@@ -10,6 +10,7 @@
 
 #include "strand/error.hpp"
 #include "strand/geometry/camera_model.hpp"
+#include "strand/io/checked_file.hpp"
 
 namespace strand::geometry {
 namespace {
@@ -18,16 +19,8 @@ namespace {
 class Reader {
  public:
   explicit Reader(const std::string& path) : path_(path) {
-    require(std::filesystem::exists(path), ErrorCode::Io, path, "no such file");
-    require(std::filesystem::file_size(path) > 0, ErrorCode::Io, path, "file is empty");
-    try {
-      fs_.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
-    } catch (const cv::Exception& e) {
-      throw Error(ErrorCode::Io, path,
-                  std::string("malformed calibration file (not OpenCV FileStorage YAML; parser says '") +
-                      e.err + "')");
-    }
-    require(fs_.isOpened(), ErrorCode::Io, path, "cannot open as OpenCV FileStorage (YAML/XML/JSON)");
+    // Regular files only, a size cap and a nesting limit before the parser.
+    fs_ = io::openFileStorageForReading(path);
     // FileStorage accepts some non-YAML text as an empty document.
     require(!fs_.root().empty() && fs_.root().isMap(), ErrorCode::Io, path,
             "malformed calibration file: no top-level map of fields");
@@ -139,17 +132,6 @@ cv::Mat distortionMat(const std::array<double, 5>& d) {
   return cv::Mat(1, 5, CV_64F, const_cast<double*>(d.data())).clone();
 }
 
-cv::FileStorage openForWrite(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::WRITE);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, path, std::string("cannot write: ") + e.err);
-  }
-  require(fs.isOpened(), ErrorCode::Io, path, "cannot write (check the directory exists and is writable)");
-  return fs;
-}
-
 }  // namespace
 
 void writeRig(const std::string& path, const StereoRig& rig) {
@@ -158,7 +140,7 @@ void writeRig(const std::string& path, const StereoRig& rig) {
           "left and right image sizes differ; a rig file holds one image size");
   require(rig.left.width > 0 && rig.left.height > 0, ErrorCode::InvalidArgument, path,
           "image size is not set (readRig needs it)");
-  cv::FileStorage fs = openForWrite(path);
+  cv::FileStorage fs = io::openFileStorageForWriting(path);
   fs << "image_width" << rig.left.width << "image_height" << rig.left.height;
   fs << "K1" << toCv(rig.left.K) << "D1" << distortionMat(rig.left.distortion);
   fs << "K2" << toCv(rig.right.K) << "D2" << distortionMat(rig.right.distortion);
@@ -166,7 +148,7 @@ void writeRig(const std::string& path, const StereoRig& rig) {
   fs << "E" << toCv(rig.E) << "F" << toCv(rig.F);
   fs << "R1" << toCv(rig.R1) << "R2" << toCv(rig.R2) << "P1" << toCv(rig.P1) << "P2" << toCv(rig.P2);
   fs << "Q" << toCv(rig.Q);
-  fs.release();
+  io::commitFileStorage(path, fs);
 }
 
 StereoRig readRig(const std::string& path) {
@@ -197,10 +179,10 @@ StereoRig readRig(const std::string& path) {
 void writeCamera(const std::string& path, const Intrinsics& camera) {
   require(camera.width > 0 && camera.height > 0, ErrorCode::InvalidArgument, path,
           "image size is not set (readCamera needs it)");
-  cv::FileStorage fs = openForWrite(path);
+  cv::FileStorage fs = io::openFileStorageForWriting(path);
   fs << "image_width" << camera.width << "image_height" << camera.height;
   fs << "K" << toCv(camera.K) << "D" << distortionMat(camera.distortion);
-  fs.release();
+  io::commitFileStorage(path, fs);
 }
 
 Intrinsics readCamera(const std::string& path) {
@@ -214,13 +196,13 @@ Intrinsics readCamera(const std::string& path) {
 
 void writeMirror(const std::string& path, const MirrorFile& m) {
   const Eigen::Vector3d n = mirrorNormal(m.params);
-  cv::FileStorage fs = openForWrite(path);
+  cv::FileStorage fs = io::openFileStorageForWriting(path);
   fs << "mirror_normal" << toCv(n) << "mirror_distance" << m.params.r << "G"
      << toCv(mirrorTransform(m.params));
   fs << "mirror_theta" << m.params.theta << "mirror_phi" << m.params.phi;
   fs << "rms_direct" << m.rmsDirect << "rms_mirror" << m.rmsMirror;
   fs << "iterations" << m.iterations << "converged" << static_cast<int>(m.converged);
-  fs.release();
+  io::commitFileStorage(path, fs);
 }
 
 MirrorFile readMirror(const std::string& path) {

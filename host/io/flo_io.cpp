@@ -11,6 +11,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "strand/error.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/io/convert.hpp"
 
 namespace strand::io {
@@ -73,15 +74,25 @@ Image readFlo(const std::string& path) {
 void writeFlo(const std::string& path, const Image& flow) {
   require(!flow.empty() && flow.channels() == 2, ErrorCode::InvalidImage, path,
           "a .flo file holds a 2-channel flow field, got " + std::to_string(flow.channels()) + " channel(s)");
-  // OpenCV's writer (video module) writes the same Middlebury layout; the
-  // reader above stays ours because it says why a file is bad.
-  bool written = false;
-  try {
-    written = cv::writeOpticalFlow(path, toMat(flow));
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, path, std::string("cannot write .flo file: ") + e.what());
+  // Middlebury layout: "PIEH", width, height (int32), then u,v per pixel,
+  // all little-endian. Built in memory and written with every step checked
+  // (cv::writeOpticalFlow reports success on a full disk).
+  std::vector<char> bytes(12 + flow.pixelCount() * 2 * sizeof(float));
+  const float tag = 202021.25f;
+  const std::int32_t w = flow.width(), h = flow.height();
+  std::memcpy(bytes.data(), &tag, 4);
+  std::memcpy(bytes.data() + 4, &w, 4);
+  std::memcpy(bytes.data() + 8, &h, 4);
+  char* p = bytes.data() + 12;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      for (int c = 0; c < 2; ++c, p += sizeof(float)) {
+        const float v = flow.at(x, y, c);
+        std::memcpy(p, &v, sizeof(float));
+      }
+    }
   }
-  require(written, ErrorCode::Io, path, "cannot create .flo file (check the directory exists)");
+  writeFileChecked(path, bytes.data(), bytes.size());
 }
 
 }  // namespace strand::io

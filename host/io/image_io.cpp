@@ -8,12 +8,13 @@
 #include <vector>
 
 #include "strand/error.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/io/float_tiff.hpp"
 
 namespace strand::io {
 
 Image readGrey(const std::string& path, const GreyOptions& options) {
-  require(std::filesystem::exists(path), ErrorCode::Io, path, "no such file");
+  checkImageFile(path);
   cv::Mat m;
   try {
     m = cv::imread(path, cv::IMREAD_UNCHANGED);
@@ -26,13 +27,19 @@ Image readGrey(const std::string& path, const GreyOptions& options) {
 
 namespace {
 void writeMat(const std::string& path, const cv::Mat& m) {
+  // Encoded in memory and written with every step checked: cv::imwrite
+  // reports success on a full disk.
+  const std::string ext = std::filesystem::path(path).extension().string();
+  require(!ext.empty(), ErrorCode::InvalidArgument, path, "no file extension to choose the image format");
+  std::vector<unsigned char> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(path, m);
+    ok = cv::imencode(ext, m, bytes);
   } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, path, std::string("cannot write: ") + e.what());
+    throw Error(ErrorCode::Io, path, std::string("cannot encode: ") + e.what());
   }
-  require(ok, ErrorCode::Io, path, "cannot write (check the directory exists and is writable)");
+  require(ok, ErrorCode::Io, path, "cannot encode the image as " + ext);
+  writeFileChecked(path, bytes.data(), bytes.size());
 }
 }  // namespace
 

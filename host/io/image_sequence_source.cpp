@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "strand/error.hpp"
+#include "strand/io/checked_file.hpp"
 
 namespace strand::io {
 
@@ -52,6 +53,7 @@ std::optional<Frame> ImageSequenceSource::next() {
   const std::string which = "frame " + std::to_string(frame.index) + " of " + info().name;
   std::error_code ec;
   require(std::filesystem::exists(frame.path, ec), ErrorCode::Io, frame.path, "no such file (" + which + ")");
+  checkImageFile(frame.path);
   try {
     frame.image = cv::imread(frame.path, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {

@@ -7,6 +7,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "strand/error.hpp"
+#include "strand/io/image_io.hpp"
 #include "strand/io/output_folder.hpp"
 
 namespace strand::io {
@@ -56,13 +57,11 @@ class FolderSink : public PictureSink {
 
   void write(const cv::Mat& bgr, int index) override {
     const std::string file = (std::filesystem::path(folder_) / frameFileName(index, what_, ".png")).string();
-    bool ok = false;
     try {
-      ok = cv::imwrite(file, bgr);
-    } catch (const cv::Exception&) {
-      ok = false;
+      writePicture(file, bgr);  // checked to the last byte
+    } catch (const Error& e) {
+      throw Error(ErrorCode::Io, option_, e.what());
     }
-    require(ok, ErrorCode::Io, option_, "cannot write " + file);
   }
 
  private:

@@ -11,6 +11,7 @@
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/flow_visualize.hpp"
 #include "strand/io/image_io.hpp"
@@ -167,6 +168,8 @@ int runFlowPair(const FlowArgs& args) {
 }
 
 int runFlow(const FlowArgs& args) {
+  io::requireDistinctOutputs({{"FRAME1", args.frame1}, {"FRAME2", args.out ? args.frame2 : std::nullopt}},
+                             {{"OUT.flo", args.out}, {"--visualize", args.visualize}});
   // FRAME1 FRAME2 OUT.flo as always; FRAME1 FRAME2 alone keeps its error.
   const bool pair =
       args.out || (args.frame2 && io::isImageFile(*args.frame2)) || (!args.frame2 && !args.sequence.noImages);

@@ -9,6 +9,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/output_folder.hpp"
@@ -269,6 +270,12 @@ int runFrangi(const FrangiArgs& args) {
   require(args.input && (args.output || args.sequence.noImages), ErrorCode::InvalidArgument, "frangi",
           "expected INPUT and OUTPUT (strand frangi INPUT OUTPUT.tif [options])");
   requireBothComponents(args);
+  io::requireDistinctOutputs({{"INPUT", args.input}}, {{"OUTPUT", args.output},
+                                                       {"--direction", args.direction},
+                                                       {"--direction-x", args.directionX},
+                                                       {"--direction-y", args.directionY},
+                                                       {"--scale-out", args.scaleOut},
+                                                       {"--overlay", args.sequence.overlay}});
   if (isSingleImageInput(*args.input)) return runFrangiImage(args);
   return runFrangiSequence(args);
 }

@@ -16,6 +16,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/output_folder.hpp"
@@ -373,6 +374,11 @@ int runMotionSegmentSequence(const MotionSegmentArgs& args) {
 }
 
 int runMotionSegment(const MotionSegmentArgs& args) {
+  io::requireDistinctOutputs(
+      {{"FRAME1", args.frame1},
+       {"FRAME2", args.mask ? args.frame2 : std::nullopt},
+       {"--previous", args.previous}},
+      {{"OUT_MASK.png", args.mask}, {"--flow-out", args.flowOut}, {"--residual-out", args.residualOut}});
   // FRAME1 FRAME2 OUT_MASK.png as always; FRAME1 FRAME2 alone keeps its error.
   const bool pair = args.mask || (args.frame2 && io::isImageFile(*args.frame2)) ||
                     (!args.frame2 && !args.sequence.noImages);
