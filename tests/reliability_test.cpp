@@ -163,3 +163,12 @@ TEST_F(Reliability, OutputThatIsAnInputOrAnotherOutputIsRefusedBeforeAnyWork) {
   expectBoundedBadInput("flow a.png b.png o.flo --visualize link.png --backend cpu",
                         "refusing to overwrite an input");
 }
+
+TEST_F(Reliability, DemoReportOnAFullDiskIsAnIoError) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  fs::create_directories(path("demo"));
+  fs::create_symlink("/dev/full", path("demo/report.json"));
+  const test::CliRun r = runBounded("demo --out demo --size 128x96 --frames 2 --flow-pairs 1 --warmup 1");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("report.json: write failed"), std::string::npos) << r.err;
+}

@@ -21,6 +21,7 @@
 #include "strand/eval/machine_info.hpp"
 #include "strand/eval/stage_params_json.hpp"
 #include "strand/eval/synthetic_scene.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/io/flow_visualize.hpp"
 #include "strand/io/frame_source.hpp"
@@ -284,7 +285,7 @@ int runDemo(const DemoArgs& args) {
   report["validation"] = std::move(validation);
   report["pass"] = pass;
   report["flow_truth_picture"] = flowIn.truth.empty() ? io::Json() : io::Json("flow_truth.png");
-  std::ofstream((outDir / "report.json").string()) << io::dumpJson(report, 2) << "\n";
+  io::writeFileChecked((outDir / "report.json").string(), io::dumpJson(report, 2) + "\n");
   std::fprintf(log, "written to %s/ (report.json; make demo also writes report.html)\n",
                outDir.string().c_str());
   if (args.json) std::printf("%s\n", io::dumpJson(report).c_str());
