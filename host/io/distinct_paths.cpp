@@ -24,7 +24,8 @@ std::string describe(const NamedPath& p) {
 
 }  // namespace
 
-void requireDistinctOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
+void requireDistinctOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs,
+                            bool outputsAreFolders) {
   for (std::size_t i = 0; i < outputs.size(); ++i) {
     const NamedPath& out = outputs[i];
     if (!out.path || out.path->empty()) continue;
@@ -33,7 +34,7 @@ void requireDistinctOutputs(const std::vector<NamedPath>& inputs, const std::vec
         throw Error(ErrorCode::InvalidArgument, *out.path,
                     out.name + " is the input " + describe(in) + ": refusing to overwrite an input");
     }
-    for (std::size_t j = 0; j < i; ++j) {
+    for (std::size_t j = 0; j < i && !outputsAreFolders; ++j) {
       const NamedPath& other = outputs[j];
       if (other.path && !other.path->empty() && sameFile(*out.path, *other.path))
         throw Error(ErrorCode::InvalidArgument, *out.path,

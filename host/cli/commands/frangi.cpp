@@ -270,13 +270,16 @@ int runFrangi(const FrangiArgs& args) {
   require(args.input && (args.output || args.sequence.noImages), ErrorCode::InvalidArgument, "frangi",
           "expected INPUT and OUTPUT (strand frangi INPUT OUTPUT.tif [options])");
   requireBothComponents(args);
-  io::requireDistinctOutputs({{"INPUT", args.input}}, {{"OUTPUT", args.output},
-                                                       {"--direction", args.direction},
-                                                       {"--direction-x", args.directionX},
-                                                       {"--direction-y", args.directionY},
-                                                       {"--scale-out", args.scaleOut},
-                                                       {"--overlay", args.sequence.overlay}});
-  if (isSingleImageInput(*args.input)) return runFrangiImage(args);
+  const bool single = isSingleImageInput(*args.input);
+  io::requireDistinctOutputs({{"INPUT", args.input}},
+                             {{"OUTPUT", args.output},
+                              {"--direction", args.direction},
+                              {"--direction-x", args.directionX},
+                              {"--direction-y", args.directionY},
+                              {"--scale-out", args.scaleOut},
+                              {"--overlay", args.sequence.overlay}},
+                             !single);
+  if (single) return runFrangiImage(args);
   return runFrangiSequence(args);
 }
 

@@ -374,14 +374,16 @@ int runMotionSegmentSequence(const MotionSegmentArgs& args) {
 }
 
 int runMotionSegment(const MotionSegmentArgs& args) {
+  // FRAME1 FRAME2 OUT_MASK.png as always; FRAME1 FRAME2 alone keeps its error.
+  const bool pair = args.mask || (args.frame2 && io::isImageFile(*args.frame2)) ||
+                    (!args.frame2 && !args.sequence.noImages);
+  // A sequence's --flow-out and --residual-out may share a folder.
   io::requireDistinctOutputs(
       {{"FRAME1", args.frame1},
        {"FRAME2", args.mask ? args.frame2 : std::nullopt},
        {"--previous", args.previous}},
-      {{"OUT_MASK.png", args.mask}, {"--flow-out", args.flowOut}, {"--residual-out", args.residualOut}});
-  // FRAME1 FRAME2 OUT_MASK.png as always; FRAME1 FRAME2 alone keeps its error.
-  const bool pair = args.mask || (args.frame2 && io::isImageFile(*args.frame2)) ||
-                    (!args.frame2 && !args.sequence.noImages);
+      {{"OUT_MASK.png", args.mask}, {"--flow-out", args.flowOut}, {"--residual-out", args.residualOut}},
+      !pair);
   return pair ? runMotionSegmentPair(args) : runMotionSegmentSequence(args);
 }
 

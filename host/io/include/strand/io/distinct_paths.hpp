@@ -17,6 +17,9 @@ struct NamedPath {
 // Throws InvalidArgument naming both when an output is the same file as an
 // input or as another output: same weakly canonical path, or, for files that
 // exist, the same inode (a hard link or a symlink). Unset paths are skipped.
-void requireDistinctOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs);
+// With `outputsAreFolders` (a sequence run: each output is a folder of
+// distinctly named files) outputs may share a folder; only inputs are checked.
+void requireDistinctOutputs(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs,
+                            bool outputsAreFolders = false);
 
 }  // namespace strand::io
