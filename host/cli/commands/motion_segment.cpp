@@ -16,6 +16,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/output_folder.hpp"
@@ -376,6 +377,13 @@ int runMotionSegment(const MotionSegmentArgs& args) {
   // FRAME1 FRAME2 OUT_MASK.png as always; FRAME1 FRAME2 alone keeps its error.
   const bool pair = args.mask || (args.frame2 && io::isImageFile(*args.frame2)) ||
                     (!args.frame2 && !args.sequence.noImages);
+  // A sequence's --flow-out and --residual-out may share a folder.
+  io::requireDistinctOutputs(
+      {{"FRAME1", args.frame1},
+       {"FRAME2", args.mask ? args.frame2 : std::nullopt},
+       {"--previous", args.previous}},
+      {{"OUT_MASK.png", args.mask}, {"--flow-out", args.flowOut}, {"--residual-out", args.residualOut}},
+      !pair);
   return pair ? runMotionSegmentPair(args) : runMotionSegmentSequence(args);
 }
 
