@@ -175,4 +175,3 @@ TEST_F(Cli, InfoAndBenchPrintJson) {
   ASSERT_FALSE(wall.is_discarded()) << w.out;
   EXPECT_EQ(wall.value("timing", io::Json()), "wall") << w.out;
 }
-

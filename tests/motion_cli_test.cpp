@@ -28,6 +28,8 @@
 
 using namespace strand;
 using namespace strand::motion;
+using strand::test::filesIn;
+using strand::test::nonEmptyLines;
 namespace fs = std::filesystem;
 
 namespace {
@@ -196,29 +198,6 @@ TEST_F(MotionCli, BadInputGivesExitCode2AndOneLine) {
   expectBadInput(f1 + " " + f2 + " " + m + " --scale 1.5", "eta");
 }
 
-namespace {
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) out.push_back(l);
-  return out;
-}
-
-std::size_t filesIn(const fs::path& dir, const std::string& suffix) {
-  if (!fs::is_directory(dir)) return 0;
-  std::size_t n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    n +=
-        name.size() >= suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
-  }
-  return n;
-}
-
-}  // namespace
-
 TEST_F(MotionCli, SegmentsEveryPairOfASequence) {
   const std::string dir = std::to_string(direction_.x()) + "," + std::to_string(direction_.y());
   const CliRun r = run("motion-segment " + path("seq") + " " + path("masks") + " --direction " + dir +
@@ -231,7 +210,7 @@ TEST_F(MotionCli, SegmentsEveryPairOfASequence) {
   EXPECT_TRUE(fs::exists(path("masks/frame_000000_mask.png")));
   EXPECT_FALSE(fs::exists(path("masks/frame_000003_mask.png")));
   ASSERT_EQ(filesIn(dir_ / "ov", "_motion.png"), static_cast<std::size_t>(pairs));
-  const auto out = lines(r.out);
+  const auto out = nonEmptyLines(r.out);
   ASSERT_EQ(out.size(), static_cast<std::size_t>(pairs + 1)) << r.out;
   for (int k = 0; k < pairs; ++k) {
     const io::Json j = io::Json::parse(out[static_cast<std::size_t>(k)]);

@@ -324,20 +324,13 @@ class SynthThreadCli : public test::CliFixture {
   SynthThreadCli() : CliFixture("strand_synth_thread_") {}
 };
 
-std::size_t filesIn(const std::filesystem::path& dir) {
-  if (!std::filesystem::is_directory(dir)) return 0;
-  std::size_t n = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
-  return n;
-}
-
 TEST_F(SynthThreadCli, WritesPairsRigAndTruth) {
   const test::CliRun r =
       run("synth-thread pulled --out " + path("o") + " --frames 3 --size 128x96 --fps 10 --seed 4");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("pulled: 3 frames of 128x96 at 10 fps"), std::string::npos) << r.out;
-  EXPECT_EQ(filesIn(path("o/left")), 3u);
-  EXPECT_EQ(filesIn(path("o/right")), 3u);
+  EXPECT_EQ(test::filesIn(path("o/left")), 3u);
+  EXPECT_EQ(test::filesIn(path("o/right")), 3u);
   EXPECT_TRUE(std::filesystem::exists(path("o/left/frame_000002_left.png")));
   const cv::Mat img = cv::imread(path("o/right/frame_000000_right.png"), cv::IMREAD_UNCHANGED);
   EXPECT_EQ(img.size(), cv::Size(128, 96));
@@ -365,7 +358,7 @@ TEST_F(SynthThreadCli, JsonNamesWhatWasWritten) {
   EXPECT_EQ(j.at("case"), "crossing");
   EXPECT_EQ(j.at("frames"), 2);
   EXPECT_EQ(j.at("threads"), 2);
-  EXPECT_EQ(filesIn(j.at("files").at("left").get<std::string>()), 2u);
+  EXPECT_EQ(test::filesIn(j.at("files").at("left").get<std::string>()), 2u);
   EXPECT_EQ(geometry::readRig(j.at("files").at("rig").get<std::string>()).left.width, 128);
   EXPECT_GT(j.at("length_mm").at("min").get<double>(), 10.0);
 }

@@ -20,6 +20,8 @@
 #include "support/test_support.hpp"
 
 using namespace strand;
+using strand::test::filesIn;
+using strand::test::nonEmptyLines;
 namespace fs = std::filesystem;
 
 namespace {
@@ -32,23 +34,6 @@ cv::Mat movingLine(int k) {
   cv::line(m, {10 + 2 * k, 0}, {30 + 2 * k, 47}, cv::Scalar::all(220), 3);
   cv::GaussianBlur(m, m, {5, 5}, 1.0);
   return m;
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) out.push_back(l);
-  return out;
-}
-
-std::size_t filesIn(const fs::path& dir, const std::string& suffix) {
-  if (!fs::is_directory(dir)) return 0;
-  return static_cast<std::size_t>(
-      std::count_if(fs::directory_iterator(dir), fs::directory_iterator{}, [&](const fs::directory_entry& e) {
-        const std::string n = e.path().filename().string();
-        return n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0;
-      }));
 }
 
 int videoFrames(const std::string& path) {
@@ -146,7 +131,7 @@ TEST_F(VideoCommands, FrangiSingleImageOverlayPng) {
                        path("ov.png"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(cv::imread(path("ov.png")).size(), cv::Size(64, 48));
-  const auto out = lines(r.out);
+  const auto out = nonEmptyLines(r.out);
   ASSERT_EQ(out.size(), 2u) << r.out;
   EXPECT_EQ(out[1].rfind("V: min ", 0), 0u) << out[1];
 }
@@ -154,7 +139,7 @@ TEST_F(VideoCommands, FrangiSingleImageOverlayPng) {
 TEST_F(VideoCommands, FrangiJsonLinesOnePerFramePlusSummary) {
   const CliRun r = run("frangi " + path("seq") + " --no-images --backend cpu --json --quiet --sigma 1.5");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto out = lines(r.out);
+  const auto out = nonEmptyLines(r.out);
   ASSERT_EQ(out.size(), 5u) << r.out;
   for (int k = 0; k < 4; ++k) {
     const io::Json j = io::Json::parse(out[static_cast<std::size_t>(k)]);
@@ -182,7 +167,7 @@ TEST_F(VideoCommands, FrangiSingleImageJsonIsOneObject) {
   const CliRun r =
       run("frangi " + path("seq/f0.png") + " " + path("v.tif") + " --backend cpu --json --blur 1");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto out = lines(r.out);
+  const auto out = nonEmptyLines(r.out);
   ASSERT_EQ(out.size(), 1u) << r.out;
   const io::Json j = io::Json::parse(out[0]);
   EXPECT_EQ(j["width"], 64);
@@ -193,7 +178,7 @@ TEST_F(VideoCommands, FrangiSingleImageJsonIsOneObject) {
 TEST_F(VideoCommands, ProgressPlainLinesWhenNotATerminal) {
   const CliRun r = run("frangi " + path("seq") + " --no-images --backend cpu --c 0.2");
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto err = lines(r.err);
+  const auto err = nonEmptyLines(r.err);
   ASSERT_FALSE(err.empty());
   // Not a terminal: whole lines, no carriage returns; the last one is the last frame.
   EXPECT_EQ(r.err.find('\r'), std::string::npos);
@@ -234,7 +219,7 @@ TEST_F(VideoCommands, FlowVideoJsonLines) {
   const CliRun r = run("flow " + video_ + " --no-images --backend cpu --json --quiet --frames 3 --levels 2 " +
                        "--overlay " + path("wheel.avi"));
   ASSERT_EQ(r.code, 0) << r.err;
-  const auto out = lines(r.out);
+  const auto out = nonEmptyLines(r.out);
   ASSERT_EQ(out.size(), 3u) << r.out;  // 2 pairs + the summary
   for (int k = 0; k < 2; ++k) {
     const io::Json j = io::Json::parse(out[static_cast<std::size_t>(k)]);

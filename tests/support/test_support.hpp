@@ -28,6 +28,12 @@ struct CliRun {
 };
 CliRun runCommand(const std::string& command, const std::filesystem::path& dir);
 
+// The non-empty lines of a command's output (JSON Lines records, say).
+std::vector<std::string> nonEmptyLines(const std::string& text);
+// Regular files in dir whose name ends in suffix ("" counts them all); 0
+// when dir is not a folder.
+std::size_t filesIn(const std::filesystem::path& dir, const std::string& suffix = "");
+
 // The message of the strand::Error that f throws; a test failure when f
 // throws nothing or an error of another code.
 template <typename F>
