@@ -6,6 +6,7 @@
 #include <string>
 
 #include "strand/error.hpp"
+#include "strand/eval/scene_options.hpp"
 #include "strand/eval/synthetic_target.hpp"
 #include "strand/geometry/camera_model.hpp"
 #include "strand/geometry/stereo_rectify.hpp"
@@ -120,17 +121,10 @@ bool isStatic(ThreadCase c) {
 
 void ThreadSceneOptions::validate() const {
   const std::string what = "thread scene";
-  require(width >= 16 && height >= 16 && width <= 8192 && height <= 8192, ErrorCode::InvalidArgument,
-          "--size",
-          "width and height must be 16..8192 pixels, got " + std::to_string(width) + "x" +
-              std::to_string(height));
   // The scene fills about 0.6 of the width vertically; far taller views reach
   // where the lens model folds over.
-  require(height * 2 >= width && height <= 2 * width, ErrorCode::InvalidArgument, "--size",
-          "height must be between half and twice the width, got " + std::to_string(width) + "x" +
-              std::to_string(height));
-  require(std::isfinite(fps) && fps > 0 && fps <= 1000, ErrorCode::InvalidArgument, "--fps",
-          "must be in (0, 1000] frames per second");
+  requireSceneSize(width, height, 16, 8192);
+  requireSceneFps(fps);
   require(std::isfinite(diameterMm) && diameterMm > 0 && diameterMm <= 10, ErrorCode::InvalidArgument,
           "--diameter", "must be in (0, 10] mm");
   require(std::isfinite(blurSigmaPx) && blurSigmaPx >= 0 && blurSigmaPx <= 20, ErrorCode::InvalidArgument,

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "strand/error.hpp"
+#include "strand/eval/scene_options.hpp"
 
 namespace strand::eval {
 namespace {
@@ -34,15 +35,8 @@ double smoothStep(double x) {
 }  // namespace
 
 void NeedleSceneOptions::validate() const {
-  require(width >= 64 && height >= 64 && width <= 4096 && height <= 4096, ErrorCode::InvalidArgument,
-          "--size",
-          "width and height must be 64..4096 pixels, got " + std::to_string(width) + "x" +
-              std::to_string(height));
-  require(height * 2 >= width && height <= 2 * width, ErrorCode::InvalidArgument, "--size",
-          "height must be between half and twice the width, got " + std::to_string(width) + "x" +
-              std::to_string(height));
-  require(std::isfinite(fps) && fps > 0 && fps <= 1000, ErrorCode::InvalidArgument, "--fps",
-          "must be in (0, 1000] frames per second");
+  requireSceneSize(width, height, 64, 4096);
+  requireSceneFps(fps);
   require(std::isfinite(kinematicsRate) && kinematicsRate > 0 && kinematicsRate <= 10000,
           ErrorCode::InvalidArgument, "kinematicsRate", "must be in (0, 10000] Hz");
   require(std::isfinite(kinematicsDelay) && kinematicsDelay > 0 && std::isfinite(kinematicsJitter) &&
