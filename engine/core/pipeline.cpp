@@ -96,6 +96,15 @@ std::uint64_t Pipeline::submit(const Image& frame) {
   return submit(std::map<std::string, Image>{{options_.inputs[0].name, frame}});
 }
 
+std::uint64_t Pipeline::submit(const ImageView& frame) {
+  require(options_.inputs.size() == 1, ErrorCode::InvalidArgument, "pipeline",
+          "this pipeline has several inputs: submit one image per input port");
+  require(options_.inputs[0].channels == 1, ErrorCode::InvalidArgument, "pipeline",
+          "an image view feeds a 1-channel input; '" + options_.inputs[0].name + "' has " +
+              std::to_string(options_.inputs[0].channels));
+  return submit(toGreyImage(frame, "pipeline input '" + options_.inputs[0].name + "'"));
+}
+
 std::uint64_t Pipeline::submit(const std::map<std::string, Image>& inputs) {
   require(inputs.size() == options_.inputs.size(), ErrorCode::InvalidArgument, "pipeline",
           "expected " + std::to_string(options_.inputs.size()) + " input image(s), got " +

@@ -12,6 +12,7 @@
 
 #include "strand/backend.hpp"
 #include "strand/image.hpp"
+#include "strand/image_view.hpp"
 #include "strand/stage.hpp"
 
 namespace strand {
@@ -56,6 +57,10 @@ class Pipeline {
   std::uint64_t submit(const Image& frame);
   // The same with one image per input port (e.g. "previous" and "image").
   std::uint64_t submit(const std::map<std::string, Image>& inputs);
+  // A caller's frame (8/16-bit or float, grey or colour, any row stride) into
+  // the single 1-channel input port, converted as toGreyImage() does. The
+  // view is read before submit() returns, so the caller may reuse it at once.
+  std::uint64_t submit(const ImageView& frame);
   // Blocks until frame id is done and returns its results (once).
   FrameResult wait(std::uint64_t id);
   bool ready(std::uint64_t id);
