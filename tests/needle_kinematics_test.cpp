@@ -321,6 +321,17 @@ TEST(NeedleKinematicsFiles, CalibrationYamlMissingAFieldNamesFileAndField) {
               {"absent.yaml", "no such file"});
 }
 
+TEST(NeedleKinematicsFiles, HostileFilesAreRefusedBeforeParsing) {
+  // A folder, and a nesting deep enough to overflow OpenCV's recursive parser.
+  const std::string dir = (tempDir() / "a-folder.yaml").string();
+  std::filesystem::create_directories(dir);
+  expectError([&] { readKinematicParams(dir); }, ErrorCode::Io, {"a-folder.yaml", "is a directory"});
+  expectError([&] { readFeedbackCsv(dir); }, ErrorCode::Io, {"a-folder.yaml", "is a directory"});
+  const std::string deep = writeText(
+      "deep.yaml", "%YAML:1.0\n---\np_l: " + std::string(5000, '[') + std::string(5000, ']') + "\n");
+  EXPECT_THROW(readKinematicParams(deep), Error);
+}
+
 TEST(NeedleKinematicsFiles, FeedbackCsvRoundTripsInAnyColumnOrder) {
   const std::string path = (tempDir() / "feedback.csv").string();
   const std::vector<FeedbackSample> samples = {{0.00, 0.004, {20.0, 45.0}}, {0.01, 0.013, {20.25, 45.0}}};

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "strand/error.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/tracking/needle/kinematics_io.hpp"
 
 namespace strand::tracking::needle {
@@ -36,15 +37,9 @@ std::vector<std::string> splitCsv(const std::string& line) {
 }  // namespace
 
 KinematicParams readKinematicParams(const std::string& path) {
-  require(std::filesystem::exists(path), ErrorCode::Io, path, "no such file");
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_AUTO);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, path,
-                std::string("not an OpenCV FileStorage file (parser says '") + e.err + "')");
-  }
-  require(fs.isOpened() && !fs.root().empty() && fs.root().isMap(), ErrorCode::Io, path,
+  // Regular file, size cap and nesting limit before OpenCV's parser runs.
+  cv::FileStorage fs = io::openFileStorageForReading(path);
+  require(!fs.root().empty() && fs.root().isMap(), ErrorCode::Io, path,
           "not an OpenCV FileStorage YAML map of the kinematic parameters");
   Eigen::Matrix<double, KinematicParams::kCount, 1> v;
   for (int i = 0; i < KinematicParams::kCount; ++i) {
@@ -66,19 +61,18 @@ KinematicParams readKinematicParams(const std::string& path) {
 
 void writeKinematicParams(const std::string& path, const KinematicParams& params) {
   params.validate();
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, path, std::string("cannot write: ") + e.err);
-  }
-  require(fs.isOpened(), ErrorCode::Io, path, "cannot open for writing");
+  // Written to memory, then out with every byte checked (a full disk fails).
+  cv::FileStorage fs = io::openFileStorageForWriting(path);
   const auto v = params.toVector();
   for (int i = 0; i < KinematicParams::kCount; ++i) fs << KinematicParams::names()[i] << v[i];
-  fs.release();
+  io::commitFileStorage(path, fs);
 }
 
 std::vector<FeedbackSample> readFeedbackCsv(const std::string& path) {
+  io::requireRegularFile(path);
+  require(
+      std::filesystem::file_size(path) <= io::kMaxTextFileBytes, ErrorCode::Io, path,
+      "larger than the " + std::to_string(io::kMaxTextFileBytes >> 20) + " MiB limit for a kinematics CSV");
   std::ifstream in(path);
   require(in.good(), ErrorCode::Io, path, "cannot open");
   std::string line;
