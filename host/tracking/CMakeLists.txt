@@ -1,2 +1,3 @@
 # Trackers that follow an instrument or the rig over time.
-strand_host_library(tracking PUBLIC strand_geometry)
+# opencv_imgproc: the needle detectors (Otsu, HoughLinesP, Sobel, median).
+strand_host_library(tracking PUBLIC strand_geometry PRIVATE opencv_imgproc)
