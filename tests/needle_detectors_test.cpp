@@ -1,10 +1,16 @@
 // The needle detectors (tracking/needle/hough_detector.hpp,
-// weighted_ransac_detector.hpp) on the ultrasound generator's sequences.
+// weighted_ransac_detector.hpp) on the ultrasound generator's sequences:
+// the Hough tip on a straight needle, no detection without a needle, the
+// partial-visibility extension past the shaft's dropout, weighted RANSAC
+// against Hough on a bent needle (Chen Table 3.1), the fallback to the line,
+// the region, bad input.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <string>
 #include <vector>
 
 #include "strand/error.hpp"
@@ -34,45 +40,235 @@ NeedleLine nominalLine(const eval::NeedleScene& scene, int frame) {
   return kinematicLine(scene.nominalParams(), scene.truth(frame).feedback, scene.entryRow());
 }
 
+double mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double e : v) sum += e;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+// Tip errors (px) of both detectors on frames first..last (every step-th),
+// each frame detected on its own: the previous frame for the frame
+// difference and w_D, the nominal kinematics as the reference, the Hough
+// line as RANSAC's band and fallback.
 struct SequenceErrors {
   std::vector<double> hough, ransac;
   int houghMissed = 0, ransacMissed = 0, fellBack = 0;
-  double mean(const std::vector<double>& v) const {
-    double s = 0;
-    for (double e : v) s += e;
-    return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-  }
 };
 
-SequenceErrors runSequence(const eval::NeedleScene& scene, int first, int last, int step, bool nominal = true) {
+SequenceErrors runSequence(const eval::NeedleScene& scene, int first, int last, int step) {
   SequenceErrors out;
-  std::vector<Eigen::Vector2d> shaft;
   for (int f = first; f <= last; f += step) {
     const cv::Mat frame = scene.render(f), previous = scene.render(f - 1);
     const eval::NeedleFrameTruth truth = scene.truth(f);
-    const NeedleLine kin =
-        nominal ? nominalLine(scene, f) : kinematicLine(scene.trueParams(), truth.feedback, scene.entryRow());
-    const NeedleDetection hough = detectNeedleHough(frame, previous, kin);
-    const NeedleDetection ransac = detectNeedleWeightedRansac(frame, previous, kin, shaft, hough);
-    std::printf("frame %d len %.0f: hough %s %.2f | ransac %s %.2f %s %s\n", f, truth.lengthPx,
-                hough.ok ? "ok" : "--", (hough.tip - truth.tip).norm(), ransac.ok ? "ok" : "--",
-                (ransac.tip - truth.tip).norm(), ransac.fellBack ? "fallback" : "", ransac.reason.c_str());
-    if (hough.ok) out.hough.push_back((hough.tip - truth.tip).norm()); else ++out.houghMissed;
-    if (ransac.ok) out.ransac.push_back((ransac.tip - truth.tip).norm()); else ++out.ransacMissed;
+    const NeedleLine kinematic = nominalLine(scene, f);
+    const NeedleDetection hough = detectNeedleHough(frame, previous, kinematic);
+    const NeedleDetection ransac = detectNeedleWeightedRansac(frame, previous, kinematic, {}, hough);
+    if (hough.ok)
+      out.hough.push_back((hough.tip - truth.tip).norm());
+    else
+      ++out.houghMissed;
+    if (ransac.ok)
+      out.ransac.push_back((ransac.tip - truth.tip).norm());
+    else
+      ++out.ransacMissed;
     out.fellBack += ransac.fellBack ? 1 : 0;
-    if (getenv("CHAIN")) shaft = ransac.ok ? ransac.shaft : std::vector<Eigen::Vector2d>{};
   }
   return out;
 }
 
-TEST(NeedleDetectors, Explore) {
-  for (double curvature : {0.0, 4e-4, 1.5e-3}) {
-    const eval::NeedleScene scene(sceneOptions(curvature));
-    for (bool nominal : {true, false}) {
-    const SequenceErrors e = runSequence(scene, 20, 90, 5, nominal);
-    std::printf("curvature %g: hough %.2f (%d missed) ransac %.2f (%d missed, %d fell back)\n", curvature,
-                e.mean(e.hough), e.houghMissed, e.mean(e.ransac), e.ransacMissed, e.fellBack);
-  }}
+// Speckled tissue without a needle: the magnitude of a blurred complex
+// Gaussian field (as the generator's), times a layer's echogenicity.
+cv::Mat tissueWithoutNeedle(cv::Size size) {
+  cv::Mat re(size, CV_32F), im(size, CV_32F), speckle, out;
+  cv::RNG rng(7);
+  rng.fill(re, cv::RNG::NORMAL, 0.0, 1.0);
+  rng.fill(im, cv::RNG::NORMAL, 0.0, 1.0);
+  cv::GaussianBlur(re, re, cv::Size(), 0.7);
+  cv::GaussianBlur(im, im, cv::Size(), 0.7);
+  cv::magnitude(re, im, speckle);
+  speckle *= 80.0 / cv::mean(speckle)[0];
+  speckle.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(NeedleHough, FindsTheTipOfAStraightNeedleWithinAFewPixels) {
+  const eval::NeedleScene scene(sceneOptions(0.0));
+  const SequenceErrors e = runSequence(scene, 20, 60, 5);
+  ASSERT_EQ(e.houghMissed, 0);
+  for (double err : e.hough) EXPECT_LT(err, 6.0);
+  std::printf("straight needle, frames 20-60: Hough mean tip error %.2f px over %zu frames\n", mean(e.hough),
+              e.hough.size());
+  EXPECT_LT(mean(e.hough), 4.0);
+}
+
+TEST(NeedleHough, ReportsNoDetectionWithoutANeedleOrAwayFromIt) {
+  const eval::NeedleScene scene(sceneOptions(0.0));
+  const int f = 40;
+  const NeedleLine kinematic = nominalLine(scene, f);
+  const cv::Mat tissue = tissueWithoutNeedle(cv::Size(240, 240));
+  const NeedleDetection none = detectNeedleHough(tissue, cv::Mat(), kinematic);
+  EXPECT_FALSE(none.ok) << "tip at " << none.tip.transpose();
+  EXPECT_EQ(none.detector, "hough");
+  EXPECT_FALSE(none.reason.empty());
+  EXPECT_THROW(none.line(), Error);
+
+  // The kinematics pointing 40 degrees steeper, into tissue the needle is not in.
+  NeedleLine away = kinematic;
+  away.angle += 40.0 * std::numbers::pi / 180.0;
+  away.length = 70.0;
+  const NeedleDetection elsewhere = detectNeedleHough(scene.render(f), scene.render(f - 1), away);
+  EXPECT_FALSE(elsewhere.ok) << "tip at " << elsewhere.tip.transpose() << " truth "
+                             << scene.truth(f).tip.transpose();
+  EXPECT_FALSE(elsewhere.reason.empty());
+}
+
+TEST(NeedleHough, PartialVisibilityExtensionRecoversTheTipPastTheGap) {
+  // Frames whose shaft has its dropout between the entry and the tip.
+  const eval::NeedleScene scene(sceneOptions(0.0));
+  HoughOptions lineOnly;
+  lineOnly.extend = false;
+  std::vector<double> extended, notExtended;
+  for (int f = 50; f <= 90; f += 5) {
+    const eval::NeedleFrameTruth truth = scene.truth(f);
+    if (truth.visibleFraction >= 0.95 || !truth.tipVisible) continue;
+    const cv::Mat frame = scene.render(f), previous = scene.render(f - 1);
+    const NeedleDetection with = detectNeedleHough(frame, previous, nominalLine(scene, f));
+    const NeedleDetection without = detectNeedleHough(frame, previous, nominalLine(scene, f), lineOnly);
+    ASSERT_TRUE(with.ok && without.ok) << "frame " << f;
+    extended.push_back((with.tip - truth.tip).norm());
+    notExtended.push_back((without.tip - truth.tip).norm());
+  }
+  ASSERT_GE(extended.size(), 4u);
+  std::printf("dropout frames: Hough tip error %.2f px with the extension, %.2f px without (%zu frames)\n",
+              mean(extended), mean(notExtended), extended.size());
+  EXPECT_LT(mean(extended), 8.0);
+  EXPECT_GT(mean(notExtended), 2.0 * mean(extended));
+}
+
+TEST(NeedleWeightedRansac, HasALowerTipErrorThanHoughOnABentNeedle) {
+  // Chen Table 3.1: the Hough line fits part of a bent shaft only.
+  const eval::NeedleScene scene(sceneOptions(1.5e-3));
+  const SequenceErrors e = runSequence(scene, 20, 90, 5);
+  std::printf(
+      "bent needle (curvature 1.5e-3/px at 480 px), frames 20-90: Hough %.2f px (%d missed), weighted "
+      "RANSAC %.2f px (%d missed, %d fell back to the line)\n",
+      mean(e.hough), e.houghMissed, mean(e.ransac), e.ransacMissed, e.fellBack);
+  EXPECT_EQ(e.ransacMissed, 0);
+  EXPECT_LT(mean(e.ransac), mean(e.hough));
+}
+
+TEST(NeedleWeightedRansac, FallsBackToTheLineWhenATestFails) {
+  const eval::NeedleScene scene(sceneOptions(1.5e-3));
+  const int f = 45;
+  const cv::Mat frame = scene.render(f), previous = scene.render(f - 1);
+  const NeedleLine kinematic = nominalLine(scene, f);
+  const NeedleDetection hough = detectNeedleHough(frame, previous, kinematic);
+  ASSERT_TRUE(hough.ok) << hough.reason;
+  const NeedleDetection curve = detectNeedleWeightedRansac(frame, previous, kinematic, {}, hough);
+  ASSERT_TRUE(curve.ok);
+  EXPECT_FALSE(curve.fellBack) << curve.reason;
+  EXPECT_GT(curve.shaft.size(), 2u);
+
+  WeightedRansacOptions strict;
+  strict.maxTipDistance = 0.5;  // px: no detection is that close to the nominal kinematics
+  const NeedleDetection fallback = detectNeedleWeightedRansac(frame, previous, kinematic, {}, hough, strict);
+  EXPECT_TRUE(fallback.ok);
+  EXPECT_TRUE(fallback.fellBack);
+  EXPECT_EQ(fallback.detector, "ransac");
+  EXPECT_NE(fallback.reason.find("tip test"), std::string::npos) << fallback.reason;
+  EXPECT_EQ(fallback.tip, hough.tip);
+  EXPECT_EQ(fallback.entry, hough.entry);
+
+  strict = {};
+  strict.maxAngleDifferenceDeg = 1e-3;
+  EXPECT_NE(
+      detectNeedleWeightedRansac(frame, previous, kinematic, {}, hough, strict).reason.find("angle test"),
+      std::string::npos);
+
+  // A previous needle 60 px away: the band holds tissue, no needle.
+  const Eigen::Vector2d shift(0.0, 60.0);
+  const NeedleDetection band =
+      detectNeedleWeightedRansac(frame, previous, kinematic, {hough.entry + shift, hough.tip + shift}, hough);
+  EXPECT_TRUE(band.fellBack) << "tip " << band.tip.transpose();
+  EXPECT_EQ(band.tip, hough.tip);
+
+  // With the line missing too, the fallback is no detection.
+  const NeedleDetection neither =
+      detectNeedleWeightedRansac(frame, previous, kinematic, {}, noDetection("hough", "no line"), strict);
+  EXPECT_FALSE(neither.ok);
+  EXPECT_TRUE(neither.fellBack);
+}
+
+TEST(NeedleWeightedRansac, IsDeterministic) {
+  const eval::NeedleScene scene(sceneOptions(1.5e-3));
+  const int f = 60;
+  const cv::Mat frame = scene.render(f), previous = scene.render(f - 1);
+  const NeedleLine kinematic = nominalLine(scene, f);
+  const NeedleDetection hough = detectNeedleHough(frame, previous, kinematic);
+  const NeedleDetection a = detectNeedleWeightedRansac(frame, previous, kinematic, {}, hough);
+  const NeedleDetection b = detectNeedleWeightedRansac(frame, previous, kinematic, {}, hough);
+  ASSERT_TRUE(a.ok && b.ok);
+  EXPECT_EQ(a.tip, b.tip);
+  EXPECT_EQ(a.entry, b.entry);
+  EXPECT_EQ(a.shaft.size(), b.shaft.size());
+}
+
+TEST(NeedleDetectors, RegionIsTheKinematicBoxGrownByTheMargin) {
+  NeedleLine line = lineFromSegment({40, 30}, {100, 90});
+  const cv::Rect r = detectionRegion(line, cv::Size(240, 240), 20.0);
+  EXPECT_EQ(r, cv::Rect(20, 10, 101, 101));
+  const cv::Rect clipped = detectionRegion(line, cv::Size(110, 240), 20.0);
+  EXPECT_EQ(clipped.x + clipped.width, 110);
+}
+
+TEST(NeedleDetectors, BadInputGetsAClearError) {
+  const eval::NeedleScene scene(sceneOptions(0.0));
+  const cv::Mat frame = scene.render(40);
+  const NeedleLine kinematic = nominalLine(scene, 40);
+  const NeedleDetection line = detectNeedleHough(frame, cv::Mat(), kinematic);
+  using test::errorOf;
+  EXPECT_NE(errorOf([&] { detectNeedleHough(cv::Mat(), cv::Mat(), kinematic); }, ErrorCode::InvalidImage)
+                .find("empty"),
+            std::string::npos);
+  cv::Mat asFloat;
+  frame.convertTo(asFloat, CV_32F);
+  EXPECT_NE(errorOf([&] { detectNeedleHough(asFloat, cv::Mat(), kinematic); }, ErrorCode::InvalidImage)
+                .find("CV_8UC1"),
+            std::string::npos);
+  cv::Mat colour;
+  cv::cvtColor(frame, colour, cv::COLOR_GRAY2BGR);
+  EXPECT_NE(errorOf([&] { detectNeedleWeightedRansac(colour, cv::Mat(), kinematic, {}, line); },
+                    ErrorCode::InvalidImage)
+                .find("CV_8UC3"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { detectNeedleHough(frame, frame(cv::Rect(0, 0, 100, 100)), kinematic); },
+                    ErrorCode::InvalidImage)
+                .find("previous frame is 100x100"),
+            std::string::npos);
+  NeedleLine outside = kinematic;
+  outside.entry += Eigen::Vector2d(1000.0, 0.0);
+  EXPECT_NE(errorOf([&] { detectNeedleHough(frame, cv::Mat(), outside); }, ErrorCode::InvalidArgument)
+                .find("outside the 240x240 image"),
+            std::string::npos);
+  errorOf([&] { detectNeedleWeightedRansac(frame, cv::Mat(), outside, {}, line); },
+          ErrorCode::InvalidArgument);
+  NeedleLine notFinite = kinematic;
+  notFinite.angle = std::nan("");
+  errorOf([&] { detectNeedleHough(frame, cv::Mat(), notFinite); }, ErrorCode::InvalidArgument);
+  HoughOptions badHough;
+  badHough.medianKernel = 4;
+  EXPECT_NE(
+      errorOf([&] { detectNeedleHough(frame, cv::Mat(), kinematic, badHough); }, ErrorCode::InvalidArgument)
+          .find("medianKernel"),
+      std::string::npos);
+  WeightedRansacOptions badRansac;
+  badRansac.iterations = 0;
+  EXPECT_NE(errorOf([&] { detectNeedleWeightedRansac(frame, cv::Mat(), kinematic, {}, line, badRansac); },
+                    ErrorCode::InvalidArgument)
+                .find("iterations"),
+            std::string::npos);
+  errorOf([&] { detectNeedleWeightedRansac(frame, cv::Mat(), kinematic, {Eigen::Vector2d(1, 1)}, line); },
+          ErrorCode::InvalidArgument);
 }
 
 }  // namespace

@@ -33,7 +33,9 @@ double furthestRunEnd(const cv::Mat& image, const Axis& axis, double from, doubl
   for (double s = from; s <= to + 1e-9; s += kStep) {
     RidgeSample r;
     if (ridgeAt(image, axis.at(s), axis.n, options.profileHalfWidth, r) && r.peak >= level &&
-        r.contrast() >= options.minContrast) {
+        r.contrast() >= options.minContrast &&
+        !crossesAxis(image, axis.at(s), axis.u, options.crossingHalfLength,
+                     options.maxRidgeAngleDeg * kDegree, options.minContrast)) {
       if (runStart < 0) runStart = s;
       if (s - runStart + kStep >= options.minTipRun) best = std::max(best, s);
     } else {
@@ -88,6 +90,11 @@ void HoughOptions::validate() const {
   check(std::isfinite(profileHalfWidth) && profileHalfWidth >= 0, "profileHalfWidth", "must be >= 0 px");
   check(std::isfinite(minTipRun) && minTipRun > 0, "minTipRun", "must be > 0 px");
   check(std::isfinite(minContrast) && minContrast >= 0, "minContrast", "must be >= 0 grey levels");
+  check(std::isfinite(shaftFraction) && shaftFraction >= 0 && shaftFraction <= 1, "shaftFraction",
+        "must be in [0, 1]");
+  check(std::isfinite(crossingHalfLength) && crossingHalfLength > 0, "crossingHalfLength", "must be > 0 px");
+  check(std::isfinite(maxRidgeAngleDeg) && maxRidgeAngleDeg > 0 && maxRidgeAngleDeg <= 90, "maxRidgeAngleDeg",
+        "must be in (0, 90] degrees");
   check(std::isfinite(differenceThreshold) && differenceThreshold > 0, "differenceThreshold", "must be > 0");
   check(std::isfinite(differenceReach) && differenceReach >= 0, "differenceReach", "must be >= 0 px");
 }
@@ -118,7 +125,7 @@ NeedleDetection detectNeedleHough(const cv::Mat& frame, const cv::Mat& previous,
   const Eigen::Vector2d kinematicDirection = kinematic.direction();
   double bestLength = 0.0;
   Eigen::Vector2d bestStart = Eigen::Vector2d::Zero(), bestEnd = bestStart, bestEntry = bestStart;
-  int angleFails = 0, entryFails = 0;
+  int angleFails = 0, entryFails = 0, ridgeFails = 0;
   for (const cv::Vec4i& l : lines) {
     Eigen::Vector2d a(l[0], l[1]), b(l[2], l[3]);
     if ((b - a).dot(kinematicDirection) < 0) std::swap(a, b);
@@ -136,7 +143,19 @@ NeedleDetection detectNeedleHough(const cv::Mat& frame, const cv::Mat& previous,
       ++entryFails;
       continue;
     }
-    if (length > bestLength) {
+    if (length <= bestLength) continue;
+    // The needle is a ridge along the line, not a run of speckle.
+    const Axis along{a, d / length, Eigen::Vector2d(-d.y(), d.x()) / length};
+    const double contrast = medianContrast(
+        [&](double s, RidgeSample& r) {
+          return ridgeAt(region, along.at(s), along.n, options.profileHalfWidth, r);
+        },
+        0.0, length);
+    if (contrast < options.minContrast) {
+      ++ridgeFails;
+      continue;
+    }
+    {
       bestLength = length;
       bestStart = a;
       bestEnd = b;
@@ -146,7 +165,7 @@ NeedleDetection detectNeedleHough(const cv::Mat& frame, const cv::Mat& previous,
   if (bestLength <= 0) {
     std::ostringstream s;
     s << "none of " << lines.size() << " lines passes the tests (" << angleFails << " angle, " << entryFails
-      << " entry point)";
+      << " entry point, " << ridgeFails << " ridge)";
     return noDetection(kName, s.str());
   }
 
@@ -159,7 +178,14 @@ NeedleDetection detectNeedleHough(const cv::Mat& frame, const cv::Mat& previous,
     const double start = (bestStart - bestEntry).dot(axis.u);
     const double to =
         reachInside(axis, tip, std::max(tip, kinematic.length + options.extensionReach), roi.size());
-    tip = furthestRunEnd(region, axis, start, to, options, otsu, tip);
+    // The shaft past a gap is as bright as the part the line found.
+    const double shaftLevel =
+        options.shaftFraction * medianPeak(
+                                    [&](double s, RidgeSample& r) {
+                                      return ridgeAt(region, axis.at(s), axis.n, options.profileHalfWidth, r);
+                                    },
+                                    start, tip);
+    tip = furthestRunEnd(region, axis, start, to, options, std::max(otsu, shaftLevel), tip);
     if (options.frameDifference && !previous.empty()) {
       // A moving tip changes the most: the furthest changed pixel near the
       // profile's end.

@@ -6,8 +6,12 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <functional>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace strand::tracking::needle {
 
@@ -51,6 +55,67 @@ inline bool ridgeAt(const cv::Mat& image, const Eigen::Vector2d& p, const Eigen:
     }
   out.sides = count > 0 ? sum / count : 0.0;
   return true;
+}
+
+// The median ridge peak of samples(s) for s in [from, to] every 0.5 px (the
+// shaft's typical brightness); 0 when none is inside the image.
+inline double medianPeak(const std::function<bool(double, RidgeSample&)>& sampleAt, double from, double to) {
+  std::vector<double> peaks;
+  for (double s = from; s <= to + 1e-9; s += 0.5) {
+    RidgeSample r;
+    if (sampleAt(s, r)) peaks.push_back(r.peak);
+  }
+  if (peaks.empty()) return 0.0;
+  const auto mid = peaks.begin() + static_cast<std::ptrdiff_t>(peaks.size() / 2);
+  std::nth_element(peaks.begin(), mid, peaks.end());
+  return *mid;
+}
+
+// The median ridge contrast (peak - sides) of sampleAt(s) for s in
+// [from, to] every 0.5 px; 0 when none is inside the image.
+inline double medianContrast(const std::function<bool(double, RidgeSample&)>& sampleAt, double from,
+                             double to) {
+  std::vector<double> contrasts;
+  for (double s = from; s <= to + 1e-9; s += 0.5) {
+    RidgeSample r;
+    if (sampleAt(s, r)) contrasts.push_back(r.contrast());
+  }
+  if (contrasts.empty()) return 0.0;
+  const auto mid = contrasts.begin() + static_cast<std::ptrdiff_t>(contrasts.size() / 2);
+  std::nth_element(contrasts.begin(), mid, contrasts.end());
+  return *mid;
+}
+
+// Whether the bright structure at p is a line that runs across the axis
+// (a tissue interface crossing it past the tip) rather than along it: the
+// mean grey level over ±halfLength px through p is compared along the axis
+// direction u and along directions every 15°; a crossing is a direction more
+// than maxAngle (radians) from u that is `margin` brighter than u's. A
+// blob (the tip) is as bright every way and is no crossing.
+inline bool crossesAxis(const cv::Mat& image, const Eigen::Vector2d& p, const Eigen::Vector2d& u,
+                        double halfLength, double maxAngle, double margin) {
+  const auto meanAlong = [&](const Eigen::Vector2d& d) {
+    double sum = 0.0;
+    int count = 0;
+    for (double t = -halfLength; t <= halfLength + 1e-9; t += 1.0) {
+      const double v = bilinearAt(image, p + t * d);
+      if (v >= 0) {
+        sum += v;
+        ++count;
+      }
+    }
+    return count > 0 ? sum / count : 0.0;
+  };
+  const double alongAxis = meanAlong(u);
+  const double axisAngle = std::atan2(u.y(), u.x());
+  constexpr double kPi = 3.14159265358979323846;
+  for (int k = 0; k < 12; ++k) {
+    const double angle = k * kPi / 12.0;
+    double off = std::remainder(angle - axisAngle, kPi);  // lines have no sign
+    if (std::abs(off) <= maxAngle) continue;
+    if (meanAlong({std::cos(angle), std::sin(angle)}) > alongAxis + margin) return true;
+  }
+  return false;
 }
 
 }  // namespace strand::tracking::needle

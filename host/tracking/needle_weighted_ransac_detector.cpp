@@ -105,6 +105,11 @@ void WeightedRansacOptions::validate() const {
   check(std::isfinite(profileHalfWidth) && profileHalfWidth >= 0, "profileHalfWidth", "must be >= 0 px");
   check(std::isfinite(minContrast) && minContrast >= 0, "minContrast", "must be >= 0 grey levels");
   check(std::isfinite(minTipRun) && minTipRun > 0, "minTipRun", "must be > 0 px");
+  check(std::isfinite(shaftFraction) && shaftFraction >= 0 && shaftFraction <= 1, "shaftFraction",
+        "must be in [0, 1]");
+  check(std::isfinite(crossingHalfLength) && crossingHalfLength > 0, "crossingHalfLength", "must be > 0 px");
+  check(std::isfinite(maxRidgeAngleDeg) && maxRidgeAngleDeg > 0 && maxRidgeAngleDeg <= 90, "maxRidgeAngleDeg",
+        "must be in (0, 90] degrees");
   check(iterations >= 1, "iterations", "must be >= 1");
   check(std::isfinite(inlierDistance) && inlierDistance > 0, "inlierDistance", "must be > 0 px");
   check(std::isfinite(minLength) && minLength >= 0, "minLength", "must be >= 0 px");
@@ -153,7 +158,8 @@ NeedleDetection detectNeedleWeightedRansac(const cv::Mat& frame, const cv::Mat& 
   const Eigen::Vector2d origin = reference.entry - offset;
   const Eigen::Vector2d u = reference.direction(), n(-u.y(), u.x());
   std::vector<Eigen::Vector2d> band = previousShaft;
-  if (band.empty()) band = {reference.entry, reference.tip()};
+  if (band.empty())
+    band = straightLine.ok ? straightLine.shaft : std::vector{reference.entry, reference.tip()};
   for (Eigen::Vector2d& p : band) p -= offset;
   std::vector<Candidate> candidates;
   for (int y = std::max(0, static_cast<int>(std::floor(entryRow)) + 1); y < region.rows; ++y)
@@ -221,13 +227,19 @@ NeedleDetection detectNeedleWeightedRansac(const cv::Mat& frame, const cv::Mat& 
     firstInlier = std::min(firstInlier, candidates[i].a);
   }
   constexpr double kStep = 0.5;
+  const auto ridgeOnCurve = [&](double a, RidgeSample& r) {
+    const Eigen::Vector2d tangent = (u + best.slope(a) * n).normalized();
+    return ridgeAt(region, point(a), Eigen::Vector2d(-tangent.y(), tangent.x()), options.profileHalfWidth, r);
+  };
+  const double shaftLevel = options.shaftFraction * medianPeak(ridgeOnCurve, firstInlier, lastInlier);
   double tipA = -std::numeric_limits<double>::infinity(), runStart = 0.0;
   bool inRun = false;
   for (double a = firstInlier; a <= lastInlier + 1e-9; a += kStep) {
     const Eigen::Vector2d tangent = (u + best.slope(a) * n).normalized();
     RidgeSample r;
-    if (ridgeAt(region, point(a), Eigen::Vector2d(-tangent.y(), tangent.x()), options.profileHalfWidth, r) &&
-        r.contrast() >= options.minContrast) {
+    if (ridgeOnCurve(a, r) && r.peak >= shaftLevel && r.contrast() >= options.minContrast &&
+        !crossesAxis(region, point(a), tangent, options.crossingHalfLength,
+                     options.maxRidgeAngleDeg * kDegree, options.minContrast)) {
       if (!inRun) runStart = a;
       inRun = true;
       if (a - runStart + kStep >= options.minTipRun) tipA = a;

@@ -14,7 +14,7 @@ namespace strand::tracking::needle {
 
 struct HoughOptions {
   double roiMargin = 20.0;  // px around the kinematic entry -> tip box (§4.1.2)
-  int medianKernel = 5;     // against speckle (§3.1; the size is ours), 1 = off
+  int medianKernel = 3;     // against speckle (§3.1; the size is ours), 1 = off
   // Otsu and HoughLinesP run on the white top-hat of the region (this size
   // of ellipse, ours; 1 = the region itself): a broad bright tissue layer
   // above the Otsu level would otherwise give lines anywhere in it.
@@ -33,11 +33,22 @@ struct HoughOptions {
   bool extend = true;
   double extensionReach = 20.0;   // px past the kinematic tip
   double profileHalfWidth = 1.5;  // px either side of the axis the profile takes its maximum over
-  double minTipRun = 6.0;         // px: the shortest bright run that counts as needle
-  // The shaft is a ridge: on the axis at least the Otsu level and this much
-  // brighter than the tissue 4-7 px to either side (ours), so that a bright
-  // tissue layer past the tip does not extend the needle.
+  double minTipRun = 4.0;         // px: the shortest bright run that counts as needle
+  // The shaft is a ridge: a line counts only when its median grey level is
+  // this much above the tissue 4-7 px to either side (speckle makes short
+  // Hough lines too), and the extension only goes on while the axis is at
+  // least the Otsu level and this much above its sides, so that a bright
+  // tissue layer past the tip does not extend the needle (ours).
   double minContrast = 30.0;  // grey levels
+  // ... and at least this fraction of the median ridge peak of the shaft
+  // found so far (the detected segment, or the fitted curve between its
+  // inliers), so that bright speckle past the tip is not needle (ours).
+  double shaftFraction = 0.7;
+  // ... and is not a line across the axis: no direction more than
+  // maxRidgeAngleDeg from the axis is minContrast brighter than the axis
+  // over ±crossingHalfLength px (a tissue interface past the tip; ours).
+  double crossingHalfLength = 6.0;  // px
+  double maxRidgeAngleDeg = 20.0;   // degrees
   // Frame-difference tip search (§3.1, [47]): with a previous frame, the
   // tip is the furthest pixel along the axis whose grey level changed by at
   // least this much, when it lies within `differenceReach` px of the

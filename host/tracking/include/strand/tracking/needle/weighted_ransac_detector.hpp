@@ -21,7 +21,7 @@ namespace strand::tracking::needle {
 
 struct WeightedRansacOptions {
   double roiMargin = 20.0;  // px around the reference entry -> tip box (§3.1)
-  int medianKernel = 5;     // against speckle (§3.1; the size is ours), 1 = off
+  int medianKernel = 3;     // against speckle (§3.1; the size is ours), 1 = off
   // The intensity (threshold and w_I) is the white top-hat of the region
   // (as in HoughOptions::topHatSize; 1 = the region itself).
   int topHatSize = 11;  // px
@@ -29,7 +29,16 @@ struct WeightedRansacOptions {
   // much brighter than the tissue to either side (as in HoughOptions).
   double profileHalfWidth = 1.5;  // px
   double minContrast = 30.0;      // grey levels
-  double minTipRun = 6.0;         // px
+  double minTipRun = 4.0;         // px
+  // ... and at least this fraction of the median ridge peak of the shaft
+  // found so far (the detected segment, or the fitted curve between its
+  // inliers), so that bright speckle past the tip is not needle (ours).
+  double shaftFraction = 0.7;
+  // ... and is not a line across the axis: no direction more than
+  // maxRidgeAngleDeg from the axis is minContrast brighter than the axis
+  // over ±crossingHalfLength px (a tissue interface past the tip; ours).
+  double crossingHalfLength = 6.0;  // px
+  double maxRidgeAngleDeg = 20.0;   // degrees
   // Candidates: grey level and Sobel magnitude both at least their Otsu
   // threshold in the region, and within outlierBand px of the previous
   // needle (§3.1: 10 px, 25 px for a large curve).
@@ -57,7 +66,8 @@ struct WeightedRansacOptions {
 // The needle in `frame` (CV_8UC1). `reference` is the kinematic (or filter)
 // estimate: the region, the axis frame, the entry row (reference.entry.y())
 // and the tests. `previousShaft` is the previous frame's detected shaft
-// (NeedleDetection::shaft); empty means the reference line. `previous` is
+// (NeedleDetection::shaft); empty means the straight line's shaft when it is
+// ok (the thesis' straight-line approximation), else the reference line. `previous` is
 // the previous frame for w_D (empty: w_D = 1). `straightLine` is the Hough
 // detection of the same frame, returned (detector "ransac", fellBack = true,
 // reason = the failed test) when the curve fails. InvalidImage for a bad
