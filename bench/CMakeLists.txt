@@ -50,3 +50,10 @@ set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
 target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
 set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_needle_detectors_bench: time per frame of the needle Hough and
+# weighted RANSAC detectors at 480x480 (docs/needle-tracking.md).
+add_executable(strand_needle_detectors_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_detectors_bench.cpp)
+target_link_libraries(strand_needle_detectors_bench PRIVATE strand_tracking strand_eval benchmark::benchmark
+                                                            strand_warnings)
+set_target_properties(strand_needle_detectors_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
