@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -146,15 +147,23 @@ TEST(NeedleHough, PartialVisibilityExtensionRecoversTheTipPastTheGap) {
 }
 
 TEST(NeedleWeightedRansac, HasALowerTipErrorThanHoughOnABentNeedle) {
-  // Chen Table 3.1: the Hough line fits part of a bent shaft only.
-  const eval::NeedleScene scene(sceneOptions(1.5e-3));
-  const SequenceErrors e = runSequence(scene, 20, 90, 5);
-  std::printf(
-      "bent needle (curvature 1.5e-3/px at 480 px), frames 20-90: Hough %.2f px (%d missed), weighted "
-      "RANSAC %.2f px (%d missed, %d fell back to the line)\n",
-      mean(e.hough), e.houghMissed, mean(e.ransac), e.ransacMissed, e.fellBack);
-  EXPECT_EQ(e.ransacMissed, 0);
-  EXPECT_LT(mean(e.ransac), mean(e.hough));
+  // Chen Table 3.1: the Hough line fits part of a bent shaft only. Three
+  // tissue seeds, 15 frames each.
+  std::vector<double> hough, ransac;
+  for (std::uint32_t seed : {1u, 2u, 3u}) {
+    const eval::NeedleScene scene(sceneOptions(1.5e-3, seed));
+    const SequenceErrors e = runSequence(scene, 20, 90, 5);
+    std::printf(
+        "bent needle (curvature 1.5e-3/px at 480 px), seed %u, frames 20-90: Hough %.2f px (%d missed), "
+        "weighted RANSAC %.2f px (%d missed, %d fell back to the line)\n",
+        seed, mean(e.hough), e.houghMissed, mean(e.ransac), e.ransacMissed, e.fellBack);
+    EXPECT_EQ(e.ransacMissed, 0);
+    EXPECT_LT(mean(e.ransac), mean(e.hough)) << "seed " << seed;
+    hough.insert(hough.end(), e.hough.begin(), e.hough.end());
+    ransac.insert(ransac.end(), e.ransac.begin(), e.ransac.end());
+  }
+  std::printf("bent needle, all seeds: Hough %.2f px, weighted RANSAC %.2f px\n", mean(hough), mean(ransac));
+  EXPECT_LT(mean(ransac), 0.8 * mean(hough));
 }
 
 TEST(NeedleWeightedRansac, FallsBackToTheLineWhenATestFails) {
@@ -211,6 +220,24 @@ TEST(NeedleWeightedRansac, IsDeterministic) {
   EXPECT_EQ(a.tip, b.tip);
   EXPECT_EQ(a.entry, b.entry);
   EXPECT_EQ(a.shaft.size(), b.shaft.size());
+}
+
+TEST(NeedleDetectors, DetectionRecordGivesTheFiltersLineBoxAndShaftDistance) {
+  const NeedleDetection d = straightDetection("hough", {40, 30}, {100, 110});
+  EXPECT_TRUE(d.ok);
+  EXPECT_NEAR(d.line().length, 100.0, 1e-12);
+  EXPECT_NEAR(d.angle, std::atan2(80.0, 60.0), 1e-12);
+  EXPECT_DOUBLE_EQ(d.box.x0, 40);
+  EXPECT_DOUBLE_EQ(d.box.y1, 110);
+  // Beyond the tip the shaft goes on as a ray; before the entry it stops.
+  EXPECT_NEAR(distanceToShaft(d.shaft, {130, 150}), 0.0, 1e-9);
+  EXPECT_NEAR(distanceToShaft(d.shaft, {40, 20}), 10.0, 1e-9);
+  EXPECT_NEAR(distanceToShaft(d.shaft, Eigen::Vector2d(70, 70) + 5.0 * Eigen::Vector2d(-0.8, 0.6)), 5.0,
+              1e-9);
+  const NeedleDetection none = noDetection("ransac", "too dark");
+  EXPECT_FALSE(none.ok);
+  EXPECT_NE(test::errorOf([&] { none.line(); }, ErrorCode::InvalidArgument).find("too dark"),
+            std::string::npos);
 }
 
 TEST(NeedleDetectors, RegionIsTheKinematicBoxGrownByTheMargin) {

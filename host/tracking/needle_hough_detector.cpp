@@ -24,22 +24,25 @@ struct Axis {
   Eigen::Vector2d at(double s) const { return origin + s * u; }
 };
 
-// The end of the furthest run of at least `minRun` px of shaft (a ridge at
-// least `level` bright and `contrast` above its sides), searching s in
-// [from, to]; `fallback` when there is none.
+// The end of the furthest run of at least options.minTipRun px of shaft (a
+// ridge at least `level` bright, options.minContrast above its sides and
+// not a line across the axis), searching s in [from, to]; `fallback` when
+// there is none.
 double furthestRunEnd(const cv::Mat& image, const Axis& axis, double from, double to,
                       const HoughOptions& options, double level, double fallback) {
-  double best = fallback, runStart = -1.0;
+  double best = fallback, runStart = 0.0;
+  bool inRun = false;
   for (double s = from; s <= to + 1e-9; s += kStep) {
     RidgeSample r;
     if (ridgeAt(image, axis.at(s), axis.n, options.profileHalfWidth, r) && r.peak >= level &&
         r.contrast() >= options.minContrast &&
         !crossesAxis(image, axis.at(s), axis.u, options.crossingHalfLength,
                      options.maxRidgeAngleDeg * kDegree, options.minContrast)) {
-      if (runStart < 0) runStart = s;
+      if (!inRun) runStart = s;
+      inRun = true;
       if (s - runStart + kStep >= options.minTipRun) best = std::max(best, s);
     } else {
-      runStart = -1.0;
+      inRun = false;
     }
   }
   return best;
@@ -118,7 +121,7 @@ NeedleDetection detectNeedleHough(const cv::Mat& frame, const cv::Mat& previous,
                   options.minLineLength, options.maxLineGap);
   if (lines.empty()) return noDetection(kName, "no line in the region");
 
-  // The longest line that passes the angle and entry-point tests, in
+  // The longest line that passes the angle, entry-point and ridge tests, in
   // region coordinates, oriented along the kinematic direction.
   const Eigen::Vector2d offset(roi.x, roi.y);
   const Eigen::Vector2d kinematicEntry = kinematic.entry - offset;
@@ -155,12 +158,10 @@ NeedleDetection detectNeedleHough(const cv::Mat& frame, const cv::Mat& previous,
       ++ridgeFails;
       continue;
     }
-    {
-      bestLength = length;
-      bestStart = a;
-      bestEnd = b;
-      bestEntry = entry;
-    }
+    bestLength = length;
+    bestStart = a;
+    bestEnd = b;
+    bestEntry = entry;
   }
   if (bestLength <= 0) {
     std::ostringstream s;
