@@ -146,6 +146,31 @@ TEST(NeedleHough, PartialVisibilityExtensionRecoversTheTipPastTheGap) {
   EXPECT_GT(mean(notExtended), 2.0 * mean(extended));
 }
 
+TEST(NeedleHough, FrameDifferenceFindsTheTipThatJustMoved) {
+  // A drawn needle whose last 6 px are new in this frame and dimmer than
+  // the shaft (below the extension's shaft level): only the difference with
+  // the previous frame puts the tip there.
+  const Eigen::Vector2d entry(30, 20), u = Eigen::Vector2d(3, 2).normalized();
+  const Eigen::Vector2d oldTip = entry + 80.0 * u, newTip = entry + 86.0 * u;
+  cv::Mat previous(128, 160, CV_8UC1), frame;
+  cv::RNG rng(3);
+  rng.fill(previous, cv::RNG::NORMAL, 40.0, 3.0);
+  const auto point = [](const Eigen::Vector2d& p) { return cv::Point(cvRound(p.x()), cvRound(p.y())); };
+  cv::line(previous, point(entry), point(oldTip), cv::Scalar(220), 2);
+  frame = previous.clone();
+  cv::line(frame, point(oldTip + u), point(newTip), cv::Scalar(120), 2);
+  const NeedleLine kinematic = lineFromSegment(entry, entry + 84.0 * u);
+  HoughOptions noDifference;
+  noDifference.frameDifference = false;
+  const NeedleDetection with = detectNeedleHough(frame, previous, kinematic);
+  const NeedleDetection without = detectNeedleHough(frame, previous, kinematic, noDifference);
+  ASSERT_TRUE(with.ok && without.ok) << with.reason << without.reason;
+  std::printf("moved tip: %.2f px off with the frame difference, %.2f px without\n",
+              (with.tip - newTip).norm(), (without.tip - newTip).norm());
+  EXPECT_LT((with.tip - newTip).norm(), 2.0);
+  EXPECT_GT((without.tip - newTip).norm(), 4.0);
+}
+
 TEST(NeedleWeightedRansac, HasALowerTipErrorThanHoughOnABentNeedle) {
   // Chen Table 3.1: the Hough line fits part of a bent shaft only. Three
   // tissue seeds, 15 frames each.
