@@ -191,6 +191,30 @@ TEST(NeedleWeightedRansac, HasALowerTipErrorThanHoughOnABentNeedle) {
   EXPECT_LT(mean(ransac), 0.8 * mean(hough));
 }
 
+TEST(NeedleWeightedRansac, FollowsABentNeedleFrameToFrameWithThePreviousCurveAsItsBand) {
+  // As a tracker runs it: consecutive frames, the previous frame's curve as
+  // the band the candidates must stay in (Algorithm 1's Reject_Outliers).
+  const eval::NeedleScene scene(sceneOptions(1.5e-3));
+  std::vector<double> hough, ransac;
+  std::vector<Eigen::Vector2d> shaft;
+  for (int f = 30; f <= 70; ++f) {
+    const cv::Mat frame = scene.render(f), previous = scene.render(f - 1);
+    const eval::NeedleFrameTruth truth = scene.truth(f);
+    const NeedleLine kinematic = nominalLine(scene, f);
+    const NeedleDetection line = detectNeedleHough(frame, previous, kinematic);
+    const NeedleDetection curve = detectNeedleWeightedRansac(frame, previous, kinematic, shaft, line);
+    ASSERT_TRUE(line.ok && curve.ok) << "frame " << f;
+    hough.push_back((line.tip - truth.tip).norm());
+    ransac.push_back((curve.tip - truth.tip).norm());
+    shaft = curve.shaft;
+  }
+  std::printf(
+      "bent needle, frames 30-70 in sequence: Hough %.2f px, weighted RANSAC with the previous curve %.2f "
+      "px\n",
+      mean(hough), mean(ransac));
+  EXPECT_LT(mean(ransac), 0.5 * mean(hough));
+}
+
 TEST(NeedleWeightedRansac, FallsBackToTheLineWhenATestFails) {
   const eval::NeedleScene scene(sceneOptions(1.5e-3));
   const int f = 45;
