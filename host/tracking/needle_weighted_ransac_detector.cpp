@@ -159,7 +159,8 @@ NeedleDetection detectNeedleWeightedRansac(const cv::Mat& frame, const cv::Mat& 
   const Eigen::Vector2d u = reference.direction(), n(-u.y(), u.x());
   std::vector<Eigen::Vector2d> band = previousShaft;
   if (band.empty())
-    band = straightLine.ok ? straightLine.shaft : std::vector{reference.entry, reference.tip()};
+    band = straightLine.ok && straightLine.shaft.size() >= 2 ? straightLine.shaft
+                                                             : std::vector{reference.entry, reference.tip()};
   for (Eigen::Vector2d& p : band) p -= offset;
   std::vector<Candidate> candidates;
   for (int y = std::max(0, static_cast<int>(std::floor(entryRow)) + 1); y < region.rows; ++y)
