@@ -47,8 +47,14 @@ endif()
 
 set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
+# Shared libraries and install rules (docs/embedding.md): the build tree runs
+# through its build RPATHs, an installed tree through $ORIGIN.
+include(GNUInstallDirs)
+include(${PROJECT_SOURCE_DIR}/cmake/strand_install_library.cmake)
+
 add_subdirectory(engine)
 add_subdirectory(host)
+include(${PROJECT_SOURCE_DIR}/cmake/strand_package.cmake)
 if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -36,12 +36,13 @@ target_link_libraries(strand_flow_bench PRIVATE strand_cli strand_eval strand_io
 set_target_properties(strand_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # strand_gpu_bench: the GPU targets in one self-contained program for a lent
-# GPU machine (docs/gpu-benchmark.md). It links the engine and header-only
-# libraries alone, no OpenCV and no host/ library, so that the binary plus
-# the Vulkan, OpenCL and oneTBB runtime libraries run on a bare machine.
+# GPU machine (docs/gpu-benchmark.md). It links the engine (statically, the
+# shared library's objects) and header-only libraries alone, no OpenCV and no
+# host/ library, so that the binary plus the Vulkan, OpenCL and oneTBB runtime
+# libraries run on a bare machine.
 add_executable(strand_gpu_bench ${CMAKE_CURRENT_SOURCE_DIR}/gpu_bench.cpp
                                 ${CMAKE_CURRENT_SOURCE_DIR}/plain_bench_inputs.cpp)
-target_link_libraries(strand_gpu_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(strand_gpu_bench PRIVATE strand_engine_static CLI11::CLI11 nlohmann_json::nlohmann_json
                                                strand_warnings)
 set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -107,18 +107,40 @@ file(GLOB_RECURSE STRAND_ENGINE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/vulkan/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/opencl/*.cpp)
 
-add_library(strand_engine STATIC ${STRAND_ENGINE_SOURCES} ${spirv_cpp} ${opencl_cpp} ${entries_cpp})
-target_include_directories(strand_engine
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(strand_engine PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120
-                                                CL_HPP_MINIMUM_OPENCL_VERSION=120)
-# No OpenCV here: cv::Mat interop lives in host/io, so users of the engine
-# (the C API, the GStreamer element) do not inherit it.
-target_link_libraries(strand_engine
-  PUBLIC Threads::Threads
-  PRIVATE strand_warnings Vulkan::Vulkan OpenCL::OpenCL Eigen3::Eigen TBB::tbb)
+# The version in one place: project(VERSION) in the top-level CMakeLists,
+# generated into strand/version.hpp (macros) and strand::version() (the
+# library's own, core/version.cpp).
+set(STRAND_GENERATED_INCLUDE_DIR ${STRAND_GENERATED_DIR}/include)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in ${STRAND_GENERATED_INCLUDE_DIR}/strand/version.hpp @ONLY)
+
+# Compiled once, position-independent, and packed twice: strand_engine, the
+# shared library (SONAME libstrand_engine.so.<STRAND_SOVERSION>) that
+# everything links and that is installed, and strand_engine_static for
+# bench/'s strand_gpu_bench, which must run alone on a bare GPU machine.
+add_library(strand_engine_objects OBJECT ${STRAND_ENGINE_SOURCES} ${spirv_cpp} ${opencl_cpp} ${entries_cpp})
+set_target_properties(strand_engine_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(strand_engine_objects PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # The cpu kernels' per-pixel loops vectorise only when math calls need not set
 # errno and selects may evaluate both sides (no trapping FP). Contraction into
 # FMA stays off so cpu and GPU round every product the same way.
-target_compile_options(strand_engine PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
+target_compile_options(strand_engine_objects PRIVATE -fno-math-errno -fno-trapping-math -ffp-contract=off)
+target_link_libraries(strand_engine_objects PRIVATE strand_warnings Eigen3::Eigen)
+
+# The GPU loaders and TBB are private: a consumer links -lstrand_engine
+# alone. No OpenCV here: cv::Mat interop lives in host/io, so users of the
+# engine (the C API, the GStreamer element) do not inherit it.
+foreach(engine_target IN ITEMS strand_engine_objects strand_engine strand_engine_static)
+  if(engine_target STREQUAL "strand_engine")
+    add_library(strand_engine SHARED $<TARGET_OBJECTS:strand_engine_objects>)
+  elseif(engine_target STREQUAL "strand_engine_static")
+    add_library(strand_engine_static STATIC $<TARGET_OBJECTS:strand_engine_objects>)
+  endif()
+  target_include_directories(${engine_target} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${STRAND_GENERATED_INCLUDE_DIR})
+  target_compile_definitions(${engine_target} PUBLIC CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120
+                                                     CL_HPP_MINIMUM_OPENCL_VERSION=120)
+  target_link_libraries(${engine_target} PUBLIC Threads::Threads PRIVATE Vulkan::Vulkan OpenCL::OpenCL TBB::tbb)
+endforeach()
+set_target_properties(strand_engine strand_engine_static PROPERTIES LINKER_LANGUAGE CXX)
+
+strand_install_library(strand_engine engine HEADERS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include)
+install(FILES ${STRAND_GENERATED_INCLUDE_DIR}/strand/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/strand)

@@ -57,3 +57,15 @@ endif()
 
 # bench_cli_test writes its PNG folder and video under the build tree.
 target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/bench-cli-tmp")
+
+# strand::version() and strand/version.hpp carry project(VERSION).
+target_compile_definitions(version_test PRIVATE STRAND_TEST_VERSION="${PROJECT_VERSION}")
+
+# cmake --install of this build into build/install-test/prefix, then each
+# examples/ consumer configured, built and run against it (find_package,
+# pkg-config, Strand::host), with no LD_LIBRARY_PATH.
+add_test(NAME InstallAndConsumeExamples
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DVERSION=${PROJECT_VERSION} -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                 -DCXX=${CMAKE_CXX_COMPILER} -P ${PROJECT_SOURCE_DIR}/cmake/install_and_consume_examples.cmake)
+set_tests_properties(InstallAndConsumeExamples PROPERTIES TIMEOUT 600 LABELS "install")

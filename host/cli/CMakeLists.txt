@@ -7,10 +7,6 @@ add_library(strand_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/app.cpp ${CMAKE_CURREN
                               ${CMAKE_CURRENT_SOURCE_DIR}/flow_pairs.cpp
                               ${CMAKE_CURRENT_SOURCE_DIR}/value_stats.cpp ${command_sources})
 target_include_directories(strand_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# strand --version; a definition on the one file that prints it, so a version
-# bump rebuilds one file and nothing is generated in the source tree.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cli.cpp PROPERTIES
-  COMPILE_DEFINITIONS STRAND_VERSION="${PROJECT_VERSION}")
 target_link_libraries(strand_cli
   PUBLIC strand_engine strand_io CLI11::CLI11
   PRIVATE strand_warnings strand_geometry strand_motion strand_tracking strand_eval
@@ -19,3 +15,7 @@ target_link_libraries(strand_cli
 add_executable(strand ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(strand PRIVATE strand_cli strand_warnings)
 set_target_properties(strand PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# Installed next to the libraries: bin/strand finds lib/ through its RPATH.
+file(RELATIVE_PATH strand_bin_to_lib ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR})
+set_target_properties(strand PROPERTIES INSTALL_RPATH "$ORIGIN/${strand_bin_to_lib}")
+install(TARGETS strand RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

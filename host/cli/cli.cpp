@@ -9,12 +9,9 @@
 #include "strand/cli/app.hpp"
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
+#include "strand/version.hpp"
 
 namespace strand::cli {
-
-const char* version() {
-  return STRAND_VERSION;
-}
 
 int runCli(int argc, char** argv) {
   try {
@@ -22,7 +19,8 @@ int runCli(int argc, char** argv) {
                  "strand");
     // Set before the subcommands are added: they inherit all three.
     app.formatter(helpFormatter());
-    app.set_version_flag("--version", std::string("strand ") + STRAND_VERSION, "print the version and exit");
+    app.set_version_flag("--version", std::string("strand ") + strand::version(),
+                         "print the version and exit");
     app.footer("exit codes: 0 ok, 2 bad input (one-line error), 1 internal failure");
     // A repeated option takes its last value, as it always did.
     app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
@@ -37,7 +35,7 @@ int runCli(int argc, char** argv) {
 
     const std::string first = argc < 2 ? "" : argv[1];
     if (first == "--version") {
-      std::printf("strand %s\n", STRAND_VERSION);
+      std::printf("strand %s\n", strand::version());
       return 0;
     }
     if (argc < 2 || first == "--help" || first == "-h" || first == "help") {

@@ -11,7 +11,6 @@
 #include <fstream>
 #include <opencv2/imgproc.hpp>
 
-#include "strand/cli/cli.hpp"
 #include "strand/cli/commands.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
@@ -30,6 +29,7 @@
 #include "strand/io/overlay.hpp"
 #include "strand/io/picture_sink.hpp"
 #include "strand/stages.hpp"
+#include "strand/version.hpp"
 
 namespace strand::cli {
 namespace {
@@ -177,7 +177,7 @@ int runDemo(const DemoArgs& args) {
   std::fprintf(log, "strand demo: %s\n", seg.description.c_str());
 
   io::Json report;
-  report["strand_version"] = version();
+  report["strand_version"] = strand::version();
   report["machine"] = {{"cpu", eval::cpuModel()}, {"load_average", eval::loadAverage()}};
   report["input"] = seg.description;
   report["flow_input"] = flowIn.description;

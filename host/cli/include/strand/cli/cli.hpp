@@ -6,7 +6,4 @@ namespace strand::cli {
 
 int runCli(int argc, char** argv);
 
-// The project's version, as `strand --version` prints it ("0.3.0").
-const char* version();
-
 }  // namespace strand::cli
