@@ -63,7 +63,7 @@ foreach(header IN LISTS headers)
   endforeach()
 endforeach()
 
-foreach(example cpp-find-package cpp-host)
+foreach(example cpp-find-package cpp-host cpp-interop)
   step(${example}-configure
        COMMAND ${CMAKE_COMMAND} -S ${examples}/${example} -B ${WORK_DIR}/${example} -DCMAKE_BUILD_TYPE=Release
                -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${prefix})
@@ -71,6 +71,11 @@ foreach(example cpp-find-package cpp-host)
 endforeach()
 step(cpp-find-package-run COMMAND ${WORK_DIR}/cpp-find-package/frangi_line)
 step(cpp-host-run COMMAND ${WORK_DIR}/cpp-host/frangi_file ${WORK_DIR}/cpp-host/line.png --write-test-picture)
+# PoCL as the tests run it (tests/support/test_main.cpp): two threads, its
+# kernel cache inside the build tree.
+step(cpp-interop-run
+     COMMAND ${CMAKE_COMMAND} -E env POCL_MAX_PTHREAD_COUNT=2 POCL_CACHE_DIR=${BUILD_DIR}/pocl-cache
+             ${WORK_DIR}/cpp-interop/interop)
 
 # Strand::engine brings no GPU loader into the consumer's link.
 find_program(READELF readelf)
