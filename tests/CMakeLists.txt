@@ -6,9 +6,11 @@ file(GLOB STRAND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 add_library(strand_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 # Tests reach the engine internals (cpu kernels, per-pixel math) like ncnn's do.
 target_include_directories(strand_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
+# The interop and backend tests call Vulkan and OpenCL themselves; the shared
+# engine keeps its loaders private, so they link them here.
 target_link_libraries(strand_test_support
   PUBLIC strand_engine strand_io strand_geometry strand_motion strand_tracking strand_eval strand_cli
-         ${OpenCV_LIBS} GTest::gtest
+         ${OpenCV_LIBS} GTest::gtest Vulkan::Vulkan OpenCL::OpenCL
   PRIVATE strand_warnings)
 
 # lavapipe and PoCL run on the CPU: support/test_main.cpp pins their
