@@ -5,7 +5,7 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build demo test bench sanitize clean format
+.PHONY: all deps configure build demo test bench sanitize clean format install
 
 all: build
 
@@ -30,6 +30,12 @@ test: build
 
 bench: build
 	./$(BUILD)/strand_bench --out out/bench
+
+# Libraries, headers, CMake package, pkg-config files, the tool and the docs
+# (docs/embedding.md).
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 # ASan + UBSan build and test run, in its own build tree.
 sanitize:
