@@ -13,7 +13,8 @@
 #   - the library goes to lib/ (CMAKE_INSTALL_LIBDIR), and with HEADERS_DIR
 #     every *.h / *.hpp under <dir> goes to include/ keeping its relative
 #     path (HEADERS_DIR engine/include installs include/strand/*.hpp).
-# An INTERFACE library (Strand::host) is exported as it is.
+# An INTERFACE library (Strand::host) is exported as it is. Call it after
+# the target's target_include_directories, whose paths it rewrites.
 #
 # Use it for a SHARED (or INTERFACE) library: a STATIC one would export its
 # PRIVATE links such as strand_warnings, which are not installed. Example,
