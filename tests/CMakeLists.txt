@@ -6,9 +6,11 @@ file(GLOB STRAND_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_te
 add_library(strand_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 # Tests reach the engine internals (cpu kernels, per-pixel math) like ncnn's do.
 target_include_directories(strand_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
+# The interop and backend tests call Vulkan and OpenCL themselves; the shared
+# engine keeps its loaders private, so they link them here.
 target_link_libraries(strand_test_support
   PUBLIC strand_engine strand_io strand_geometry strand_motion strand_tracking strand_eval strand_cli
-         ${OpenCV_LIBS} GTest::gtest
+         ${OpenCV_LIBS} GTest::gtest Vulkan::Vulkan OpenCL::OpenCL
   PRIVATE strand_warnings)
 
 # lavapipe and PoCL run on the CPU: support/test_main.cpp pins their
@@ -57,3 +59,15 @@ endif()
 
 # bench_cli_test writes its PNG folder and video under the build tree.
 target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/bench-cli-tmp")
+
+# strand::version() and strand/version.hpp carry project(VERSION).
+target_compile_definitions(version_test PRIVATE STRAND_TEST_VERSION="${PROJECT_VERSION}")
+
+# cmake --install of this build into build/install-test/prefix, then each
+# examples/ consumer configured, built and run against it (find_package,
+# pkg-config, Strand::host), with no LD_LIBRARY_PATH.
+add_test(NAME InstallAndConsumeExamples
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_BINARY_DIR}/install-test -DVERSION=${PROJECT_VERSION} -DLIBDIR=${CMAKE_INSTALL_LIBDIR}
+                 -DCXX=${CMAKE_CXX_COMPILER} -P ${PROJECT_SOURCE_DIR}/cmake/install_and_consume_examples.cmake)
+set_tests_properties(InstallAndConsumeExamples PROPERTIES TIMEOUT 600 LABELS "install")
