@@ -49,6 +49,9 @@ set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
 add_subdirectory(engine)
 add_subdirectory(host)
+# The C API and its C test program.
+enable_language(C)
+add_subdirectory(bindings)
 if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

@@ -1,0 +1,2 @@
+# Language bindings of the engine, one line each.
+add_subdirectory(c)
