@@ -58,12 +58,17 @@ endif()
 # bench_cli_test writes its PNG folder and video under the build tree.
 target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/bench-cli-tmp")
 
-# The C API's test program (tests/c_api/), compiled as C11 against strand.h
+# The C API's test program (tests/c_api/), compiled as C99 against strand.h
 # only. It is not a GoogleTest binary, so it sets the CPU drivers' thread
 # counts and PoCL's cache through the environment.
 add_executable(c_api_test ${CMAKE_CURRENT_SOURCE_DIR}/c_api/c_api_test.c)
-set_target_properties(c_api_test PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_link_libraries(c_api_test PRIVATE strand_c strand_warnings m)
 add_test(NAME CApi COMMAND c_api_test)
 set_tests_properties(CApi PROPERTIES TIMEOUT 300 ENVIRONMENT
   "LP_NUM_THREADS=2;POCL_MAX_PTHREAD_COUNT=2;POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache;POCL_KERNEL_CACHE=1")
+# examples/c/main.c, built in the tree against strand_c, must run and see its line.
+add_executable(c_api_example ${PROJECT_SOURCE_DIR}/examples/c/main.c)
+set_target_properties(c_api_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(c_api_example PRIVATE strand_c strand_warnings)
+add_test(NAME CApiExample COMMAND c_api_example)

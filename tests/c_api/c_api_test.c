@@ -1,7 +1,7 @@
 /* The C API (bindings/c/include/strand.h) from a C program: device listing,
  * Frangi, blur and flow pipelines on every backend present, and the error
  * paths (bad parameter, missing backend, NULL and destroyed handles, a
- * wrong-size frame). Compiled as C11; prints "N passed, M failed" and exits
+ * wrong-size frame). Compiled as C99; prints "N passed, M failed" and exits
  * non-zero on any failure. */
 #include <math.h>
 #include <stdio.h>

@@ -2,8 +2,8 @@
  *
  * Conventions, for every function below unless it says otherwise:
  * - It returns a strand_status; STRAND_OK is 0. On failure the outputs are
- *   left untouched and strand_last_error() holds a one-line message from the
- *   engine naming the problem. No C++ exception ever leaves this library.
+ *   left untouched and strand_last_error() holds the engine's message naming
+ *   the problem. No C++ exception ever leaves this library.
  * - Handles are opaque pointers made by a *_create function and freed by the
  *   matching *_destroy function. *_destroy(NULL) is a no-op returning
  *   STRAND_OK. A NULL handle returns STRAND_ERROR_NULL_HANDLE; a NULL output
@@ -15,10 +15,12 @@
  *   handle of the same type (the stale pointer then names the new object),
  *   and a handle destroyed on one thread while another thread is inside a
  *   call on it.
- * - Threading: each handle may be used by one thread at a time (the C++
- *   strand::Pipeline and Backend are not internally synchronised). Different
- *   handles may be used from different threads at once; strand_last_error()
- *   is per thread.
+ * - Threading: the C layer adds no rule of its own (its handle registry is
+ *   locked, strand_last_error() is per thread); the engine's apply. A handle
+ *   is used by one thread at a time. A device and the pipelines made on it
+ *   are used from one thread at a time, unless the C++ threading model
+ *   (docs/embedding.md) allows more; pipelines on different devices may run
+ *   on different threads at once.
  * - Strings the library returns (names, messages) are owned by the library;
  *   how long each stays valid is written on its function.
  */
@@ -364,8 +366,9 @@ STRAND_API strand_status strand_frame_result_port(const strand_frame_result* res
 STRAND_API strand_status strand_frame_result_find_port(const strand_frame_result* result, const char* name,
                                                        strand_port_image* port);
 
-/* Device time of each stage, in pipeline order. *label is owned by the
- * result and valid until strand_frame_result_destroy(). */
+/* Device time of each stage, in pipeline order; label or ms may be NULL.
+ * *label is owned by the result and valid until
+ * strand_frame_result_destroy(). */
 STRAND_API strand_status strand_frame_result_stage_count(const strand_frame_result* result, size_t* count);
 STRAND_API strand_status strand_frame_result_stage_time(const strand_frame_result* result, size_t index,
                                                         const char** label, double* ms);
