@@ -50,3 +50,13 @@ set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
 target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
 set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_c_api_bench: the C API's throughput and latency overhead over the
+# C++ Pipeline on the same frames (docs/embedding-c.md).
+if(TARGET strand_c)
+  add_executable(strand_c_api_bench ${CMAKE_CURRENT_SOURCE_DIR}/c_api_bench.cpp
+                                    ${CMAKE_CURRENT_SOURCE_DIR}/plain_bench_inputs.cpp)
+  target_link_libraries(strand_c_api_bench PRIVATE strand_c strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json
+                                                   strand_warnings)
+  set_target_properties(strand_c_api_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
