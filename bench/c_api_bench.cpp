@@ -1,9 +1,9 @@
 // strand_c_api_bench: what the C API (strand.h) costs over the C++
 // strand::Pipeline on the same frames (issue 11, section 6). Both run a
-// Frangi pipeline (one scale, sigma 2, "vesselness" read back, two frames in
-// flight) over the same 8-bit frames through an image view, keeping two
-// frames in flight; rounds alternate C and C++ (each going first in
-// turn) so that load on a shared machine hits both alike. Prints JSON: frames/s of each, the throughput
+// Frangi pipeline (one scale, sigma 2, "vesselness" read back) over the same
+// 8-bit frames through an image view, keeping two frames in flight. Rounds
+// alternate C and C++, each going first in turn, so that load on a shared
+// machine hits both alike. Prints JSON: frames/s of each, the throughput
 // overhead of C, and the latency it adds (median submit-to-ready).
 #include <CLI/CLI.hpp>
 #include <algorithm>
