@@ -157,6 +157,26 @@ Round runC(strand_device* device, const Frames& frames, int count) {
   return r;
 }
 
+// The fixed cost of one strand.h call: the exception guard, the last-error
+// reset and the live-handle lookup, on a call that does nothing else.
+double nsPerCall() {
+  const strand_frangi_params params = strand_frangi_params_default();
+  strand_stage* stage = nullptr;
+  check(strand_stage_create_frangi(&params, &stage), "strand_stage_create_frangi");
+  constexpr int kCalls = 200000;
+  std::vector<double> runs;
+  const char* name = nullptr;
+  for (int run = 0; run < 5; ++run) {
+    const auto start = Clock::now();
+    for (int i = 0; i < kCalls; ++i) {
+      if (strand_stage_name(stage, &name) != STRAND_OK) throw std::runtime_error(strand_last_error());
+    }
+    runs.push_back(std::chrono::duration<double, std::nano>(Clock::now() - start).count() / kCalls);
+  }
+  check(strand_stage_destroy(stage), "strand_stage_destroy");
+  return medianOf(runs);
+}
+
 strand_backend_kind cKind(strand::BackendKind kind) {
   switch (kind) {
     case strand::BackendKind::Cpu:
@@ -237,6 +257,9 @@ int main(int argc, char** argv) {
              {"height", height},
              {"frames_per_round", frames},
              {"rounds", rounds},
+             // Each frame makes 5 such calls (submit, wait, find_port,
+             // latency_ms, destroy) besides the work they forward.
+             {"c_call_overhead_ns", nsPerCall()},
              {"results", Json::array()}};
     for (const auto& name : backends) {
       const strand::BackendKind kind = strand::parseBackendKind(name);
