@@ -67,6 +67,10 @@ target_link_libraries(c_api_test PRIVATE strand_c strand_warnings m)
 add_test(NAME CApi COMMAND c_api_test)
 set_tests_properties(CApi PROPERTIES TIMEOUT 300 ENVIRONMENT
   "LP_NUM_THREADS=2;POCL_MAX_PTHREAD_COUNT=2;POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache;POCL_KERNEL_CACHE=1")
+# The same with the Vulkan and OpenCL drivers hidden: missing backends.
+add_test(NAME CApiWithoutGpuDrivers COMMAND c_api_test)
+set_tests_properties(CApiWithoutGpuDrivers PROPERTIES TIMEOUT 300 ENVIRONMENT
+  "VK_ICD_FILENAMES=/nonexistent;VK_DRIVER_FILES=/nonexistent;OCL_ICD_VENDORS=/nonexistent")
 # examples/c/main.c, built in the tree against strand_c, must run and see its line.
 add_executable(c_api_example ${PROJECT_SOURCE_DIR}/examples/c/main.c)
 set_target_properties(c_api_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

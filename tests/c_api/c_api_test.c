@@ -341,6 +341,11 @@ static void testFrangiOnEveryBackend(void) {
     size_t count = 0;
     CHECK_OK(strand_device_count(gpus[k], &count));
     if (count == 0) {
+      /* A missing backend: opening its first device fails cleanly. */
+      strand_device* device = NULL;
+      CHECK_STATUS(strand_device_create(gpus[k], 0, &device), STRAND_ERROR_BACKEND_UNAVAILABLE);
+      CHECK_ERROR_MENTIONS("not available");
+      CHECK(device == NULL);
       printf("%s: no device, skipped\n", strand_backend_name(gpus[k]));
       continue;
     }
