@@ -63,7 +63,7 @@ target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_C
 # counts and PoCL's cache through the environment.
 add_executable(c_api_test ${CMAKE_CURRENT_SOURCE_DIR}/c_api/c_api_test.c)
 set_target_properties(c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_link_libraries(c_api_test PRIVATE strand_c strand_warnings m)
+target_link_libraries(c_api_test PRIVATE strand_c strand_warnings Threads::Threads m)
 add_test(NAME CApi COMMAND c_api_test)
 set_tests_properties(CApi PROPERTIES TIMEOUT 300 ENVIRONMENT
   "LP_NUM_THREADS=2;POCL_MAX_PTHREAD_COUNT=2;POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache;POCL_KERNEL_CACHE=1")

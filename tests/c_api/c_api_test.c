@@ -3,7 +3,10 @@
  * paths (bad parameter, missing backend, NULL and destroyed handles, a
  * wrong-size frame). Compiled as C99; prints "N passed, M failed" and exits
  * non-zero on any failure. */
+#define _POSIX_C_SOURCE 200809L /* pthreads under -std=c99 */
+
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -563,6 +566,83 @@ static void testFlowPipeline(void) {
   CHECK_OK(strand_device_destroy(device));
 }
 
+/* The last error is per thread: a failure on one thread leaves another's
+ * message alone. And pipelines on different devices run on different
+ * threads at once, each giving the single-thread result. */
+typedef struct ThreadRun {
+  const float* expected; /* the single-thread cpu V */
+  int ok;                /* 1 when every frame matched */
+  char error[256];       /* this thread's last error after a bad call */
+} ThreadRun;
+
+static void* runOnThread(void* arg) {
+  ThreadRun* run = (ThreadRun*)arg;
+  strand_device* device = NULL;
+  strand_pipeline* pipeline = NULL;
+  strand_stage* stage = NULL;
+  unsigned char frame[W * H];
+  makeRidgeFrame(frame, W);
+  run->ok = 0;
+  strand_frangi_params bad = strand_frangi_params_default();
+  bad.beta = -2.0f;
+  if (strand_stage_create_frangi(&bad, &stage) == STRAND_OK) return NULL;
+  snprintf(run->error, sizeof run->error, "%s", strand_last_error());
+  if (strand_device_create(STRAND_BACKEND_CPU, 0, &device) != STRAND_OK) return NULL;
+  strand_pipeline_options options = strand_pipeline_options_default();
+  options.width = W;
+  options.height = H;
+  options.readback[0] = "vesselness";
+  options.readback_count = 1;
+  strand_frangi_params fp = strand_frangi_params_default();
+  int ok = strand_pipeline_create(device, &options, &pipeline) == STRAND_OK &&
+           strand_stage_create_frangi(&fp, &stage) == STRAND_OK &&
+           strand_pipeline_add_stage(pipeline, stage) == STRAND_OK;
+  for (int t = 0; ok && t < 4; ++t) {
+    strand_image_view view = viewOf(frame, W, H, STRAND_PIXEL_U8, 0);
+    uint64_t id = 0;
+    strand_frame_result* result = NULL;
+    strand_port_image v;
+    ok = strand_pipeline_submit(pipeline, &view, &id) == STRAND_OK &&
+         strand_pipeline_wait(pipeline, id, &result) == STRAND_OK &&
+         strand_frame_result_find_port(result, "vesselness", &v) == STRAND_OK &&
+         memcmp(v.data, run->expected, (size_t)W * H * sizeof(float)) == 0;
+    strand_frame_result_destroy(result);
+  }
+  strand_pipeline_destroy(pipeline);
+  strand_device_destroy(device);
+  run->ok = ok;
+  return NULL;
+}
+
+static void testThreads(void) {
+  float* expected = runFrangi(STRAND_BACKEND_CPU, 0);
+  CHECK(expected != NULL);
+  if (!expected) return;
+  strand_stage* stage = NULL;
+  strand_frangi_params bad = strand_frangi_params_default();
+  bad.sigmas[0] = -3.0f;
+  CHECK_STATUS(strand_stage_create_frangi(&bad, &stage), STRAND_ERROR_INVALID_ARGUMENT);
+  char mine[256];
+  snprintf(mine, sizeof mine, "%s", strand_last_error());
+
+  ThreadRun runs[2];
+  pthread_t threads[2];
+  for (int i = 0; i < 2; ++i) {
+    memset(&runs[i], 0, sizeof runs[i]);
+    runs[i].expected = expected;
+    CHECK(pthread_create(&threads[i], NULL, runOnThread, &runs[i]) == 0);
+  }
+  for (int i = 0; i < 2; ++i) {
+    CHECK(pthread_join(threads[i], NULL) == 0);
+    CHECK(runs[i].ok == 1);
+    CHECK(strstr(runs[i].error, "beta") != NULL);
+  }
+  /* This thread's message is still its own. */
+  CHECK(strcmp(strand_last_error(), mine) == 0);
+  CHECK(strstr(mine, "sigma") != NULL);
+  free(expected);
+}
+
 int main(void) {
   testVersionAndStatus();
   testDeviceListing();
@@ -571,6 +651,7 @@ int main(void) {
   testPipelineErrors();
   testBlurPipeline();
   testFlowPipeline();
+  testThreads();
   printf("%d passed, %d failed\n", passed, failed);
   return failed == 0 ? 0 : 1;
 }
