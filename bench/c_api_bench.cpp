@@ -4,11 +4,13 @@
 // 8-bit frames through an image view, keeping two frames in flight. Rounds
 // alternate C and C++, each going first in turn, so that load on a shared
 // machine hits both alike. Prints JSON: frames/s of each, the throughput
-// overhead of C, and the latency it adds (median submit-to-ready).
+// overhead of C, the latency it adds (median submit-to-ready) and the
+// process CPU time per frame of each.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -53,8 +55,18 @@ Frames makeFrames(int width, int height, int count) {
   return f;
 }
 
+// CPU time of the whole process (every thread: the cpu backend's workers,
+// lavapipe's and PoCL's), in ms. Less sensitive than wall time to other
+// programs sharing the machine.
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 struct Round {
   double fps = 0.0;
+  double cpuMsPerFrame = 0.0;
   double medianLatencyMs = 0.0;
   double checksum = 0.0;  // a central pixel of each frame, so the result is used
 };
@@ -85,6 +97,7 @@ Round runCpp(strand::Backend& backend, const Frames& frames, int count) {
   Round r;
   std::vector<double> latency;
   const auto start = Clock::now();
+  const double cpuStart = processCpuMs();
   std::uint64_t pending = pipeline.submit(view(0));
   for (int t = 0; t < count; ++t) {
     std::uint64_t next = 0;
@@ -95,6 +108,7 @@ Round runCpp(strand::Backend& backend, const Frames& frames, int count) {
     pending = next;
   }
   r.fps = count / std::chrono::duration<double>(Clock::now() - start).count();
+  r.cpuMsPerFrame = (processCpuMs() - cpuStart) / count;
   r.medianLatencyMs = medianOf(latency);
   return r;
 }
@@ -127,6 +141,7 @@ Round runC(strand_device* device, const Frames& frames, int count) {
     };
     std::vector<double> latency;
     const auto start = Clock::now();
+    const double cpuStart = processCpuMs();
     strand_image_view v = view(0);
     std::uint64_t pending = 0;
     check(strand_pipeline_submit(pipeline, &v, &pending), "strand_pipeline_submit");
@@ -148,6 +163,7 @@ Round runC(strand_device* device, const Frames& frames, int count) {
       pending = next;
     }
     r.fps = count / std::chrono::duration<double>(Clock::now() - start).count();
+    r.cpuMsPerFrame = (processCpuMs() - cpuStart) / count;
     r.medianLatencyMs = medianOf(latency);
   } catch (...) {
     strand_pipeline_destroy(pipeline);
@@ -195,7 +211,7 @@ Json benchBackend(strand::BackendKind kind, const Frames& frames, int count, int
   auto backend = strand::createBackend(request);
   strand_device* device = nullptr;
   check(strand_device_create(cKind(kind), 0, &device), "strand_device_create");
-  std::vector<double> cFps, cppFps, cLatency, cppLatency, overhead;
+  std::vector<double> cFps, cppFps, cLatency, cppLatency, overhead, cCpu, cppCpu, cpuOverhead;
   try {
     // One untimed pass each: shader compilation and first allocations.
     runCpp(*backend, frames, 3);
@@ -214,6 +230,9 @@ Json benchBackend(strand::BackendKind kind, const Frames& frames, int count, int
       cppFps.push_back(cpp.fps);
       cFps.push_back(c.fps);
       overhead.push_back(100.0 * (cpp.fps - c.fps) / cpp.fps);
+      cppCpu.push_back(cpp.cpuMsPerFrame);
+      cCpu.push_back(c.cpuMsPerFrame);
+      cpuOverhead.push_back(100.0 * (c.cpuMsPerFrame - cpp.cpuMsPerFrame) / cpp.cpuMsPerFrame);
       cppLatency.push_back(cpp.medianLatencyMs);
       cLatency.push_back(c.medianLatencyMs);
     }
@@ -232,6 +251,10 @@ Json benchBackend(strand::BackendKind kind, const Frames& frames, int count, int
               {"cpp_median_latency_ms", medianOf(cppLatency)},
               {"c_median_latency_ms", medianOf(cLatency)},
               {"c_added_latency_ms", medianOf(cLatency) - medianOf(cppLatency)},
+              {"cpp_cpu_ms_per_frame", medianOf(cppCpu)},
+              {"c_cpu_ms_per_frame", medianOf(cCpu)},
+              // The median of each round's (C - C++) / C++ process CPU time.
+              {"c_cpu_overhead_percent", medianOf(cpuOverhead)},
               {"cpp_fps_rounds", cppFps},
               {"c_fps_rounds", cFps}};
 }
