@@ -54,6 +54,9 @@ include(${PROJECT_SOURCE_DIR}/cmake/strand_install_library.cmake)
 
 add_subdirectory(engine)
 add_subdirectory(host)
+# The C API and its C test program.
+enable_language(C)
+add_subdirectory(bindings)
 include(${PROJECT_SOURCE_DIR}/cmake/strand_package.cmake)
 if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)

@@ -91,3 +91,14 @@ step(cpp-pkg-config-build
      COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/${LIBDIR}/pkgconfig
              make -C ${examples}/cpp-pkg-config BUILD=${WORK_DIR}/cpp-pkg-config CXX=${CXX})
 step(cpp-pkg-config-run COMMAND ${WORK_DIR}/cpp-pkg-config/version_check)
+
+# The C API: find_package(Strand) + Strand::c, and pkg-config strand-c.
+step(c-configure
+     COMMAND ${CMAKE_COMMAND} -S ${examples}/c -B ${WORK_DIR}/c -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${prefix})
+step(c-build COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/c)
+step(c-run COMMAND ${WORK_DIR}/c/strand_c_example)
+file(MAKE_DIRECTORY ${WORK_DIR}/c-pkg-config)
+step(c-pkg-config-build
+     COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/${LIBDIR}/pkgconfig
+             make -C ${examples}/c BUILD=${WORK_DIR}/c-pkg-config)
+step(c-pkg-config-run COMMAND ${WORK_DIR}/c-pkg-config/strand_c_example)

@@ -34,7 +34,9 @@ list(TRANSFORM strand_engine_defines PREPEND -D)
 list(JOIN strand_engine_defines " " STRAND_PC_DEFINES)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/strand.pc.in ${STRAND_PACKAGE_DIR}/strand.pc @ONLY)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/strand-host.pc.in ${STRAND_PACKAGE_DIR}/strand-host.pc @ONLY)
-install(FILES ${STRAND_PACKAGE_DIR}/strand.pc ${STRAND_PACKAGE_DIR}/strand-host.pc DESTINATION ${strand_pc_dir})
+configure_file(${PROJECT_SOURCE_DIR}/cmake/strand-c.pc.in ${STRAND_PACKAGE_DIR}/strand-c.pc @ONLY)
+install(FILES ${STRAND_PACKAGE_DIR}/strand.pc ${STRAND_PACKAGE_DIR}/strand-host.pc ${STRAND_PACKAGE_DIR}/strand-c.pc
+        DESTINATION ${strand_pc_dir})
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
