@@ -49,6 +49,7 @@ set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
 add_subdirectory(engine)
 add_subdirectory(host)
+add_subdirectory(bindings)
 if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
