@@ -49,7 +49,6 @@ set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
 add_subdirectory(engine)
 add_subdirectory(host)
-add_subdirectory(bindings)
 if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
@@ -57,3 +56,5 @@ if(STRAND_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The C API, Python and GStreamer bindings (after tests/, so their tests register with ctest).
+add_subdirectory(bindings)
