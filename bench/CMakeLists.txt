@@ -50,3 +50,20 @@ set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
 target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
 set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_gst_bench: appsrc ! strandfrangi ! appsink next to the direct C++
+# pipeline on the same frames (docs/embedding-gstreamer.md). Only with the
+# GStreamer dev packages; it loads the plugin from the build tree.
+include(${PROJECT_SOURCE_DIR}/bindings/gstreamer/find_gstreamer.cmake)
+if(STRAND_GSTREAMER_FOUND)
+  pkg_check_modules(GST_APP IMPORTED_TARGET gstreamer-app-1.0)
+endif()
+if(STRAND_GSTREAMER_FOUND AND GST_APP_FOUND)
+  add_executable(strand_gst_bench ${CMAKE_CURRENT_SOURCE_DIR}/gstreamer_bench.cpp)
+  target_link_libraries(strand_gst_bench PRIVATE strand_engine strand_eval PkgConfig::GST PkgConfig::GST_APP
+                                                 CLI11::CLI11 nlohmann_json::nlohmann_json strand_warnings)
+  target_compile_options(strand_gst_bench PRIVATE -Wno-pedantic)
+  target_compile_definitions(strand_gst_bench PRIVATE STRAND_GST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/gstreamer")
+  set_target_properties(strand_gst_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  add_dependencies(strand_gst_bench gststrand)
+endif()
