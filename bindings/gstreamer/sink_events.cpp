@@ -5,8 +5,16 @@ namespace strand::gst {
 bool handleSinkEvent(GstBaseTransform* element, FrameStream& stream, GstEvent* event) {
   switch (GST_EVENT_TYPE(event)) {
     case GST_EVENT_EOS:
+    case GST_EVENT_STREAM_START:
+    case GST_EVENT_SEGMENT:
+      // The held frames belong before the new stream or segment (their
+      // running time is the old segment's).
       stream.drain();
       return true;
+    case GST_EVENT_GAP:
+    case GST_EVENT_SEGMENT_DONE:
+      stream.drain();
+      return false;
     case GST_EVENT_FLUSH_STOP:
       stream.discard();
       return true;

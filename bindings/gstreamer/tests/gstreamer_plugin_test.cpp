@@ -203,6 +203,25 @@ TEST(StrandFrangi, KeepsTimestampsHoldsOneFrameAndDrainsAtEos) {
   }
 }
 
+TEST(StrandFrangi, PushesTheHeldFrameBeforeANewSegment) {
+  const TestFrame frame = makeFrame(GST_VIDEO_FORMAT_GRAY8, kW, kH, linePattern(true));
+  Harness h = harness("strandfrangi");
+  gst_harness_set_src_caps_str(h.get(), rawCaps(GST_VIDEO_FORMAT_GRAY8, kW, kH).c_str());
+  for (int i : {0, 1}) ASSERT_EQ(gst_harness_push(h.get(), frame.buffer(i)), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_buffers_received(h.get()), 1u);
+  while (GstEvent* e = gst_harness_try_pull_event(h.get())) gst_event_unref(e);
+  GstSegment segment;
+  gst_segment_init(&segment, GST_FORMAT_TIME);
+  segment.base = GST_SECOND;
+  ASSERT_TRUE(gst_harness_push_event(h.get(), gst_event_new_segment(&segment)));
+  // Frame 1 went out in the old segment, before the new segment event.
+  EXPECT_EQ(gst_harness_buffers_received(h.get()), 2u);
+  GstEvent* e = gst_harness_try_pull_event(h.get());
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(GST_EVENT_TYPE(e), GST_EVENT_SEGMENT);
+  gst_event_unref(e);
+}
+
 TEST(StrandFrangi, FlushDropsTheFramesInFlight) {
   const TestFrame frame = makeFrame(GST_VIDEO_FORMAT_GRAY8, kW, kH, linePattern(true));
   Harness h = harness("strandfrangi");
