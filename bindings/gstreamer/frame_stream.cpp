@@ -64,6 +64,7 @@ Backend& FrameStream::backend(BackendKind kind, int device) {
 void FrameStream::start(std::unique_ptr<Pipeline> pipeline, int depth, GstClockTime frameDuration,
                         Render render) {
   discard();
+  failedCaps_.reset();
   pipeline_ = std::move(pipeline);
   render_ = std::move(render);
   const GstClockTime added =
@@ -76,6 +77,14 @@ void FrameStream::start(std::unique_ptr<Pipeline> pipeline, int depth, GstClockT
     addedLatency_ = added;
   }
   if (changed) gst_element_post_message(GST_ELEMENT(element_), gst_message_new_latency(GST_OBJECT(element_)));
+}
+
+void FrameStream::rememberFailedCaps(GstCaps* caps) {
+  failedCaps_.reset(gst_caps_ref(caps));
+}
+
+bool FrameStream::failedBefore(GstCaps* caps) const {
+  return failedCaps_ && gst_caps_is_equal(failedCaps_.get(), caps);
 }
 
 void FrameStream::add(std::uint64_t id, GstBuffer* input, bool keepInput,
@@ -158,6 +167,7 @@ void FrameStream::close() noexcept {
   pipeline_.reset();
   backend_.reset();
   deviceIndex_ = -1;
+  failedCaps_.reset();
 }
 
 void FrameStream::addLatency(GstQuery* query) const {

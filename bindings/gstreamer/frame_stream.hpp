@@ -28,6 +28,9 @@ struct BufferUnref {
   void operator()(GstBuffer* b) const noexcept { gst_buffer_unref(b); }
 };
 using BufferRef = std::unique_ptr<GstBuffer, BufferUnref>;
+struct CapsUnref {
+  void operator()(GstCaps* c) const noexcept { gst_caps_unref(c); }
+};
 
 // One frame submitted and not yet pushed.
 struct PendingFrame {
@@ -92,6 +95,11 @@ class FrameStream {
   // discard(), then drops the pipeline and the device (stop()).
   void close() noexcept;
 
+  // GstBaseTransform asks again for caps that failed (at the next buffer);
+  // the element says why once, not on every try.
+  void rememberFailedCaps(GstCaps* caps);
+  bool failedBefore(GstCaps* caps) const;
+
   // Adds the frames held back to an answered LATENCY query.
   void addLatency(GstQuery* query) const;
   // The element's own latency per frame (input to output, wall clock).
@@ -108,6 +116,7 @@ class FrameStream {
   std::unique_ptr<Pipeline> pipeline_;
   Render render_;
   std::deque<PendingFrame> pending_;
+  std::unique_ptr<GstCaps, CapsUnref> failedCaps_;
 
   mutable std::mutex mutex_;  // the fields below are read from other threads
   std::size_t depth_ = 2;

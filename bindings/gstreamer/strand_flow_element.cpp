@@ -252,7 +252,8 @@ gboolean flowSetCaps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcaps)
   }
   GST_DEBUG_OBJECT(self, "in %" GST_PTR_FORMAT " out %" GST_PTR_FORMAT, static_cast<gpointer>(incaps),
                    static_cast<gpointer>(outcaps));
-  return guarded(GST_ELEMENT(self), [&] {
+  if (st.stream.failedBefore(incaps)) return FALSE;
+  const bool ok = guarded(GST_ELEMENT(self), [&] {
     require(s.framesInFlight >= 1, ErrorCode::InvalidArgument, "frames-in-flight", "must be at least 1");
     const int width = GST_VIDEO_INFO_WIDTH(&info), height = GST_VIDEO_INFO_HEIGHT(&info);
     s.params.validate(width, height);
@@ -266,8 +267,8 @@ gboolean flowSetCaps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcaps)
     pipeline->add(makeOpticalFlowStage(s.params));
     const auto maxMagnitude = static_cast<float>(s.maxMagnitude);
     FrameStream::Render render = [wheel, outInfo, maxMagnitude](PendingFrame&, FrameResult& r) {
-      const Image& flow = r.outputs.at("flow");
-      if (!wheel) return floatBufferOf(flow);
+      Image& flow = r.outputs.at("flow");
+      if (!wheel) return floatBufferOf(std::move(flow));
       GstBuffer* out = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&outInfo), nullptr);
       require(out != nullptr, ErrorCode::DeviceFailure, "strandflow", "could not allocate an output buffer");
       try {
@@ -286,6 +287,8 @@ gboolean flowSetCaps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcaps)
     st.inInfo = info;
     st.previous.reset();
   });
+  if (!ok) st.stream.rememberFailedCaps(incaps);
+  return ok;
 }
 
 GstFlowReturn flowSubmit(GstBaseTransform* trans, gboolean discont, GstBuffer* input) {

@@ -247,7 +247,8 @@ gboolean frangiSetCaps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcap
   GST_OBJECT_UNLOCK(self);
   GST_DEBUG_OBJECT(self, "in %" GST_PTR_FORMAT " out %" GST_PTR_FORMAT, static_cast<gpointer>(incaps),
                    static_cast<gpointer>(outcaps));
-  return guarded(GST_ELEMENT(self), [&] {
+  if (st.stream.failedBefore(incaps)) return FALSE;
+  const bool ok = guarded(GST_ELEMENT(self), [&] {
     require(s.framesInFlight >= 1, ErrorCode::InvalidArgument, "frames-in-flight", "must be at least 1");
     const int width = GST_VIDEO_INFO_WIDTH(&info), height = GST_VIDEO_INFO_HEIGHT(&info);
     const FrangiParams params = frangiParamsOf(s);
@@ -266,14 +267,16 @@ gboolean frangiSetCaps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcap
     const bool overlay = s.output == FrangiOutput::Overlay;
     FrameStream::Render render = [info, port, overlay, blurred = blur.has_value()](PendingFrame& f,
                                                                                    FrameResult& r) {
-      const Image& out = r.outputs.at(port);
-      const Image response = blurred ? magnitudeOf(out) : out;
-      if (!overlay) return floatBufferOf(response);
+      Image& out = r.outputs.at(port);
+      Image response = blurred ? magnitudeOf(out) : std::move(out);
+      if (!overlay) return floatBufferOf(std::move(response));
       return vesselnessOverlayBuffer(response, info, f.input.get());
     };
     st.stream.start(std::move(pipeline), s.framesInFlight, frameDurationOf(info), std::move(render));
     st.inInfo = info;
   });
+  if (!ok) st.stream.rememberFailedCaps(incaps);
+  return ok;
 }
 
 GstFlowReturn frangiSubmit(GstBaseTransform* trans, gboolean discont, GstBuffer* input) {

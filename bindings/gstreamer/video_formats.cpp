@@ -1,5 +1,8 @@
 #include "video_formats.hpp"
 
+#include <memory>
+#include <utility>
+
 #include "strand/error.hpp"
 
 namespace strand::gst {
@@ -61,10 +64,14 @@ GstCaps* rawCapsLike(const GstStructure* like) {
   return withSizeOf(s, like);
 }
 
-GstBuffer* floatBufferOf(const Image& image) {
-  GstBuffer* out = gst_buffer_new_allocate(nullptr, image.bytes(), nullptr);
-  require(out != nullptr, ErrorCode::DeviceFailure, "float stream", "could not allocate an output buffer");
-  gst_buffer_fill(out, 0, image.data(), image.bytes());
+GstBuffer* floatBufferOf(Image image) {
+  auto owned = std::make_unique<Image>(std::move(image));
+  const std::size_t bytes = owned->bytes();
+  GstBuffer* out =
+      gst_buffer_new_wrapped_full(static_cast<GstMemoryFlags>(0), owned->data(), bytes, 0, bytes, owned.get(),
+                                  [](gpointer p) { std::unique_ptr<Image>(static_cast<Image*>(p)).reset(); });
+  require(out != nullptr, ErrorCode::DeviceFailure, "float stream", "could not wrap an output buffer");
+  owned.release();  // the buffer's memory owns it now
   return out;
 }
 

@@ -44,7 +44,8 @@ GstCaps* floatCapsLike(const GstStructure* like, const char* format);
 // height and framerate.
 GstCaps* rawCapsLike(const GstStructure* like);
 
-// A new buffer holding an engine image's samples as the float stream.
-GstBuffer* floatBufferOf(const Image& image);
+// A new buffer of the float stream that takes the image over: its samples
+// are the buffer's memory, no copy.
+GstBuffer* floatBufferOf(Image image);
 
 }  // namespace strand::gst

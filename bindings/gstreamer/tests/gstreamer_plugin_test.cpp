@@ -93,17 +93,17 @@ std::vector<Buffer> run(GstHarness* h, const TestFrame& frame, int frames) {
   return pullAll(h);
 }
 
-// The first error message the element posted, "" when none.
-std::string firstError(GstBus* bus) {
-  std::string text;
+// The error messages the element posted.
+std::vector<std::string> errorsOn(GstBus* bus) {
+  std::vector<std::string> out;
   while (GstMessage* m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
     GError* err = nullptr;
     gst_message_parse_error(m, &err, nullptr);
-    if (text.empty() && err) text = err->message;
+    out.push_back(err ? err->message : "(no message)");
     g_clear_error(&err);
     gst_message_unref(m);
   }
-  return text;
+  return out;
 }
 
 // ---------------------------------------------------------------- strandfrangi
@@ -312,8 +312,10 @@ TEST(StrandFrangi, DeviceAndParameterErrorsAreElementErrors) {
     const TestFrame frame = makeFrame(GST_VIDEO_FORMAT_GRAY8, kW, kH, linePattern(true));
     EXPECT_NE(gst_harness_push(h.get(), frame.buffer(0)), GST_FLOW_OK);
     EXPECT_EQ(gst_harness_buffers_received(h.get()), 0u);
-    const std::string error = firstError(bus);
-    EXPECT_FALSE(error.empty());
+    // Said once, though GstBaseTransform tries the caps again at the buffer.
+    const std::vector<std::string> errors = errorsOn(bus);
+    ASSERT_EQ(errors.size(), 1u);
+    const std::string& error = errors[0];
     const bool device = std::string(launch).find("device=99") != std::string::npos;
     EXPECT_NE(error.find(device ? "opencl" : "sigma"), std::string::npos) << error;
     gst_element_set_bus(h->element, nullptr);
@@ -396,8 +398,9 @@ TEST(StrandFlow, DeviceErrorIsAnElementError) {
   gst_harness_set_src_caps_str(h.get(), rawCaps(GST_VIDEO_FORMAT_GRAY8, kW, kH).c_str());
   const TestFrame frame = makeFrame(GST_VIDEO_FORMAT_GRAY8, kW, kH, texturePattern(0.0f));
   EXPECT_NE(gst_harness_push(h.get(), frame.buffer(0)), GST_FLOW_OK);
-  const std::string error = firstError(bus);
-  EXPECT_NE(error.find("opencl"), std::string::npos) << error;
+  const std::vector<std::string> errors = errorsOn(bus);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("opencl"), std::string::npos) << errors[0];
   gst_element_set_bus(h->element, nullptr);
   gst_object_unref(bus);
 }
