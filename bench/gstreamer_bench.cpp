@@ -1,9 +1,12 @@
 // strand_gst_bench: strandfrangi inside a GStreamer pipeline
 // (appsrc ! strandfrangi ! appsink) next to the direct C++ Pipeline on the
 // same frames and parameters, both with two frames in flight; prints JSON
-// with frames/s, the overhead in percent and the latencies
+// with frames/s, process CPU time per frame, the overheads in percent and
+// the latencies
 // (docs/embedding-gstreamer.md). Runs alternate C++ / GStreamer --repeats
 // times and report the median of each, so load drift hits both alike.
+#include <sys/resource.h>
+
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
@@ -75,6 +78,16 @@ double ms(Clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
 
+// CPU time of the whole process (every thread: the engine's pool, GStreamer's
+// streaming threads), ms. Unlike wall time it does not depend on how many
+// threads the scheduler of a loaded machine lets run.
+double processCpuMs() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto toMs = [](const timeval& t) { return t.tv_sec * 1e3 + t.tv_usec / 1e3; };
+  return toMs(u.ru_utime) + toMs(u.ru_stime);
+}
+
 std::vector<float> parseSigmas(const std::string& text) {
   std::vector<float> out;
   std::size_t start = 0;
@@ -91,6 +104,7 @@ struct PathRun {
   double latencyMedianMs = 0;  // frame in to its result out, wall clock
   double latencyP90Ms = 0;
   double elementLatencyMedianMs = 0;  // GStreamer only: the element's latency-median-ms
+  double cpuMsPerFrame = 0;           // process CPU time per frame
 };
 
 // The direct C++ pipeline: submit frame t, collect frame t-1.
@@ -114,6 +128,7 @@ PathRun runCpp(strand::Backend& backend, const Args& a,
     pending.pop_front();
   };
   const auto t0 = Clock::now();
+  const double cpu0 = processCpuMs();
   for (int i = 0; i < a.frames; ++i) {
     strand::ImageView view;
     view.data = frames[i % frames.size()].data();
@@ -128,6 +143,7 @@ PathRun runCpp(strand::Backend& backend, const Args& a,
   while (!pending.empty()) collect();
   PathRun r;
   r.fps = a.frames / (ms(Clock::now() - t0) / 1000.0);
+  r.cpuMsPerFrame = (processCpuMs() - cpu0) / a.frames;
   r.latencyMedianMs = median(latency);
   r.latencyP90Ms = percentile90(latency);
   return r;
@@ -157,6 +173,7 @@ PathRun runGst(const Args& a, const std::vector<std::vector<std::uint8_t>>& fram
   gst_element_set_state(pipeline.get(), GST_STATE_PLAYING);
   std::vector<Clock::time_point> pushed(a.frames);
   const auto t0 = Clock::now();
+  const double cpu0 = processCpuMs();
   std::thread pusher([&] {
     for (int i = 0; i < a.frames; ++i) {
       auto& f = frames[i % frames.size()];
@@ -181,6 +198,7 @@ PathRun runGst(const Args& a, const std::vector<std::vector<std::uint8_t>>& fram
   }
   const auto t1 = Clock::now();
   pusher.join();
+  const double cpu1 = processCpuMs();
   // What strandfrangi adds over its (non-live) source, asked at its src pad:
   // a non-live pipeline as a whole reports 0.
   GstQuery* q = gst_query_new_latency();
@@ -196,13 +214,17 @@ PathRun runGst(const Args& a, const std::vector<std::vector<std::uint8_t>>& fram
     throw std::runtime_error("the GStreamer pipeline put out " + std::to_string(latency.size()) + " of " +
                              std::to_string(a.frames) + " frames (GST_DEBUG=strand:4 for why)");
   r.fps = a.frames / (ms(t1 - t0) / 1000.0);
+  r.cpuMsPerFrame = (cpu1 - cpu0) / a.frames;
   r.latencyMedianMs = median(latency);
   r.latencyP90Ms = percentile90(latency);
   return r;
 }
 
 Json toJson(const PathRun& r, bool gst) {
-  Json j = {{"fps", r.fps}, {"latency_median_ms", r.latencyMedianMs}, {"latency_p90_ms", r.latencyP90Ms}};
+  Json j = {{"fps", r.fps},
+            {"cpu_ms_per_frame", r.cpuMsPerFrame},
+            {"latency_median_ms", r.latencyMedianMs},
+            {"latency_p90_ms", r.latencyP90Ms}};
   if (gst) j["element_latency_median_ms"] = r.elementLatencyMedianMs;
   return j;
 }
@@ -251,8 +273,15 @@ int main(int argc, char** argv) {
     };
     const PathRun c = pick(cpp), g = pick(gst);
     Json runs = Json::array();
-    for (int r = 0; r < a.repeats; ++r)
-      runs.push_back({{"cpp_fps", cpp[r].fps}, {"gstreamer_fps", gst[r].fps}});
+    std::vector<double> cppCpu, gstCpu;
+    for (int r = 0; r < a.repeats; ++r) {
+      runs.push_back({{"cpp_fps", cpp[r].fps},
+                      {"gstreamer_fps", gst[r].fps},
+                      {"cpp_cpu_ms_per_frame", cpp[r].cpuMsPerFrame},
+                      {"gstreamer_cpu_ms_per_frame", gst[r].cpuMsPerFrame}});
+      cppCpu.push_back(cpp[r].cpuMsPerFrame);
+      gstCpu.push_back(gst[r].cpuMsPerFrame);
+    }
     Json j = {{"bench", "gstreamer_overhead"},
               {"element", "strandfrangi"},
               {"backend", a.backend},
@@ -267,6 +296,7 @@ int main(int argc, char** argv) {
               {"cpp", toJson(c, false)},
               {"gstreamer", toJson(g, true)},
               {"throughput_overhead_percent", 100.0 * (1.0 - g.fps / c.fps)},
+              {"cpu_time_overhead_percent", 100.0 * (median(gstCpu) / median(cppCpu) - 1.0)},
               {"added_latency_frames", 1},
               {"latency_query_ms", GST_CLOCK_TIME_IS_VALID(latencyQuery) ? latencyQuery / 1e6 : -1.0},
               {"runs", runs},
