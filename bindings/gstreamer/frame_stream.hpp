@@ -70,6 +70,8 @@ class FrameStream {
   using Render = std::function<GstBuffer*(PendingFrame&, FrameResult&)>;
 
   explicit FrameStream(GstBaseTransform* element) : element_(element) {}
+  // Waits for the frames still on the device before their buffers go.
+  ~FrameStream() { close(); }
   FrameStream(const FrameStream&) = delete;
   FrameStream& operator=(const FrameStream&) = delete;
 

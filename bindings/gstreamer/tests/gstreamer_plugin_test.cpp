@@ -323,6 +323,19 @@ TEST(StrandFrangi, DeviceAndParameterErrorsAreElementErrors) {
   }
 }
 
+TEST(StrandFrangi, ABufferSmallerThanItsCapsIsAnElementError) {
+  Harness h = harness("strandfrangi");
+  GstBus* bus = gst_bus_new();
+  gst_element_set_bus(h->element, bus);
+  gst_harness_set_src_caps_str(h.get(), rawCaps(GST_VIDEO_FORMAT_GRAY8, kW, kH).c_str());
+  EXPECT_EQ(gst_harness_push(h.get(), gst_buffer_new_allocate(nullptr, kW * 10, nullptr)), GST_FLOW_ERROR);
+  const std::vector<std::string> errors = errorsOn(bus);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("cannot map"), std::string::npos) << errors[0];
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+}
+
 // ------------------------------------------------------------------ strandflow
 
 TEST(StrandFlow, VectorsMatchEstimateFlowOnEveryBackend) {
