@@ -3,6 +3,11 @@
 #   GST_PLUGIN_PATH=build/gstreamer gst-inspect-1.0 strandfrangi
 # finds it. It links the engine alone (no OpenCV, no host/ library).
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/find_gstreamer.cmake)
+if(NOT STRAND_GSTREAMER_FOUND)
+  return()
+endif()
+
 # The plugin is a shared module, so the static engine it links must be PIC.
 set_property(TARGET strand_engine PROPERTY POSITION_INDEPENDENT_CODE ON)
 
