@@ -323,6 +323,41 @@ TEST(StrandFrangi, DeviceAndParameterErrorsAreElementErrors) {
   }
 }
 
+TEST(StrandFrangi, ReadsTheRowStrideOfAVideoMeta) {
+  // The GRAY8 frame with rows 160 bytes apart, as a GstVideoMeta says.
+  const TestFrame frame = makeFrame(GST_VIDEO_FORMAT_GRAY8, kW, kH, linePattern(true));
+  const int stride = 160;
+  std::vector<std::uint8_t> padded(static_cast<std::size_t>(stride) * kH, 7);
+  for (int y = 0; y < kH; ++y)
+    std::copy_n(frame.bytes.data() + y * GST_VIDEO_INFO_PLANE_STRIDE(&frame.info, 0), kW,
+                padded.data() + y * stride);
+  GstBuffer* buffer = gst_buffer_new_memdup(padded.data(), padded.size());
+  gsize offsets[GST_VIDEO_MAX_PLANES] = {0};
+  gint strides[GST_VIDEO_MAX_PLANES] = {stride};
+  gst_buffer_add_video_meta_full(buffer, GST_VIDEO_FRAME_FLAG_NONE, GST_VIDEO_FORMAT_GRAY8, kW, kH, 1,
+                                 offsets, strides);
+  Harness h = harness("strandfrangi");
+  gst_harness_set_src_caps_str(h.get(), rawCaps(GST_VIDEO_FORMAT_GRAY8, kW, kH).c_str());
+  ASSERT_EQ(gst_harness_push(h.get(), buffer), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(h.get(), gst_event_new_eos()));
+  const std::vector<Buffer> out = pullAll(h.get());
+  ASSERT_EQ(out.size(), 1u);
+  const Image v = floatImageOf(out[0].get(), kW, kH, 1);
+  EXPECT_LE(relativeMaxDiff(v, referenceV(frame, frangiParams(Polarity::Bright))),
+            tolerance::kFrangiVesselness);
+}
+
+TEST(StrandFrangi, RefusesParameterChangesWhilePlaying) {
+  Harness h = harness("strandfrangi sigmas=2");
+  GstElement* element = gst_harness_find_element(h.get(), "strandfrangi");
+  g_object_set(element, "sigmas", "1,3", nullptr);  // PLAYING: warned about, not taken
+  gchar* sigmas = nullptr;
+  g_object_get(element, "sigmas", &sigmas, nullptr);
+  EXPECT_STREQ(sigmas, "2");
+  g_free(sigmas);
+  gst_object_unref(element);
+}
+
 TEST(StrandFrangi, ABufferSmallerThanItsCapsIsAnElementError) {
   Harness h = harness("strandfrangi");
   GstBus* bus = gst_bus_new();
