@@ -52,9 +52,14 @@ set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 include(GNUInstallDirs)
 include(${PROJECT_SOURCE_DIR}/cmake/strand_install_library.cmake)
 
+# Before any add_subdirectory: bindings/ registers tests of its own.
+if(STRAND_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(engine)
 add_subdirectory(host)
-# The C API and its C test program.
+# The C API (and its C test program), Python and GStreamer bindings.
 enable_language(C)
 add_subdirectory(bindings)
 include(${PROJECT_SOURCE_DIR}/cmake/strand_package.cmake)
@@ -62,6 +67,5 @@ if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(STRAND_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
