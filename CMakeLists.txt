@@ -49,6 +49,8 @@ set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
 add_subdirectory(engine)
 add_subdirectory(host)
+# C API, Python module, GStreamer plugin (docs/embedding.md).
+add_subdirectory(bindings)
 if(STRAND_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

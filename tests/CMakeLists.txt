@@ -57,3 +57,8 @@ endif()
 
 # bench_cli_test writes its PNG folder and video under the build tree.
 target_compile_definitions(bench_cli_test PRIVATE STRAND_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/bench-cli-tmp")
+
+# The Python module's pytest files (tests/python/), when the module is built.
+if(TARGET strand_python)
+  add_subdirectory(python)
+endif()
