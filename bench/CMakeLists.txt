@@ -50,3 +50,10 @@ set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
 target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
 set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_pipeline_overhead_bench: the C++ Pipeline on raw frames, the
+# baseline bench/python_overhead.py compares the Python module against.
+add_executable(strand_pipeline_overhead_bench ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_overhead_bench.cpp)
+target_link_libraries(strand_pipeline_overhead_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json
+                                                             strand_warnings)
+set_target_properties(strand_pipeline_overhead_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
