@@ -20,8 +20,9 @@ in a Python process, which made Python look 40 % *faster* than C++. So by
 default both children run with the thresholds fixed (--malloc fixed:
 GLIBC_TUNABLES mmap_threshold 32 MiB, trim_threshold 256 MiB); --malloc
 default measures the processes as they come. Reported (median over the repeats): frames/s,
-overhead % = (1 - fps_python / fps_c++) * 100, and the added latency
-(median submit-to-wait-return, Python minus C++). One JSON object on stdout.
+overhead % = (1 - fps_python / fps_c++) * 100 (of the medians, and the
+median of each back-to-back pair's), the added time per frame, and the
+added latency (median submit-to-wait-return, Python minus C++). One JSON object on stdout.
 
   /usr/bin/python3 bench/python_overhead.py --build build
 """
@@ -174,6 +175,9 @@ def main():
         "frames_in_flight": args.frames_in_flight, "repeats": args.repeats, "malloc": args.malloc,
         "glibc_tunables": MALLOC_FIXED if args.malloc == "fixed" else os.environ.get("GLIBC_TUNABLES", ""),
         "cpp_fps": fps_c, "python_fps": fps_p, "overhead_pct": (1 - fps_p / fps_c) * 100,
+        # Each pair ran back to back, so its ratio sees the same machine load.
+        "pair_overhead_pct_median": statistics.median((1 - p["fps"] / c["fps"]) * 100 for c, p in zip(cpp, py)),
+        "added_frame_ms": 1000 / fps_p - 1000 / fps_c,
         "cpp_latency_median_ms": lat_c, "python_latency_median_ms": lat_p,
         "added_latency_ms": lat_p - lat_c,
         "runs": {"cpp": cpp, "python": py},
