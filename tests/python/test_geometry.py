@@ -73,3 +73,48 @@ def test_bad_geometry_inputs_name_the_problem():
         strand.Camera(np.eye(3) * -1, width=640, height=480)
     with pytest.raises(strand.InvalidArgument):
         strand.StereoRig(r.left, r.right, np.eye(3) * 2, np.array([-60.0, 0, 0]))
+
+
+def frames():
+    X = points()
+    rng = np.random.default_rng(2)
+    t = rng.normal(size=X.shape)
+    t /= np.linalg.norm(t, axis=1, keepdims=True)
+    n = np.cross(t, [0.0, 0.0, 1.0])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    b = np.cross(t, n)
+    return X, t, n, b
+
+
+def test_curve_frames_project_with_their_jacobian():
+    r = rig()
+    X, t, n, b = frames()
+    p = r.project_frames(X, t, n, b)
+    uv_left, uv_right = r.project(X)
+    np.testing.assert_allclose(p["left"]["pixel"], uv_left, atol=1e-9)
+    np.testing.assert_allclose(p["right"]["pixel"], uv_right, atol=1e-9)
+    J = p["left"]["jacobian"]
+    assert J.shape == (20, 2, 3)
+    # The Jacobian is the derivative of the projection (central differences).
+    h = 1e-4
+    for c in range(3):
+        e = np.zeros(3)
+        e[c] = h
+        fd = (r.project(X + e)[0] - r.project(X - e)[0]) / (2 * h)
+        np.testing.assert_allclose(J[:, :, c], fd, rtol=1e-5, atol=1e-6)
+    # The projected basis is J t, J n, J b.
+    np.testing.assert_allclose(p["right"]["tangent"], np.einsum("nij,nj->ni", p["right"]["jacobian"], t), atol=1e-9)
+    np.testing.assert_allclose(p["left"]["binormal"], np.einsum("nij,nj->ni", J, b), atol=1e-9)
+    assert np.all(p["left"]["depth"] > 200)
+
+
+def test_deproject_inverts_the_projected_displacement():
+    r = rig()
+    X, t, n, b = frames()
+    p = r.project_frames(X, t, n, b)
+    dp = np.random.default_rng(5).normal(size=X.shape)
+    d_left = np.einsum("nij,nj->ni", p["left"]["jacobian"], dp)
+    d_right = np.einsum("nij,nj->ni", p["right"]["jacobian"], dp)
+    np.testing.assert_allclose(r.deproject(X, t, n, b, d_left, d_right), dp, atol=1e-8)
+    with pytest.raises(strand.InvalidArgument, match="same number of rows"):
+        r.project_frames(X, t[:5], n, b)

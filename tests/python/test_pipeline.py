@@ -10,7 +10,7 @@ import pytest
 
 import strand
 
-from conftest import line_scene
+from conftest import line_scene, tolerance
 
 
 def test_devices_and_choice():
@@ -51,6 +51,25 @@ def test_two_frames_in_flight_match_the_one_call_function(cpu):
     assert any(s["frames"] == 5 for s in stats.values())  # 6 frames, 1 warm-up
     with pytest.raises(strand.InvalidArgument):
         p.wait(5)  # each id is returned once
+
+
+def test_gpu_pipelines_keep_frames_apart_and_agree_with_cpu(cpu, gpus):
+    if not gpus:
+        pytest.skip("no Vulkan or OpenCL device here")
+    frames = [line_scene(seed=s) for s in range(4)]
+    params = strand.FrangiParams(sigmas=[2.0], c="auto")
+    refs = [strand.frangi(f, device=cpu, sigmas=[2.0], c="auto")["vesselness"] for f in frames]
+    for dev in gpus:
+        p = strand.Pipeline(dev, 128, 96, stages=[params], readback=["vesselness"], frames_in_flight=2)
+        ids = [p.submit(frames[0]), p.submit(frames[1])]
+        got = [p.wait(ids[0])]
+        ids.append(p.submit(frames[2]))
+        got.append(p.wait(ids[1]))
+        ids.append(p.submit(frames[3]))
+        got += [p.wait(ids[2]), p.wait(ids[3])]
+        for r, ref in zip(got, refs):
+            v = r["outputs"]["vesselness"]
+            assert np.abs(v - ref).max() / ref.max() <= tolerance("kFrangiVesselness"), dev
 
 
 def test_flow_pipeline_takes_a_dict_of_frames(cpu):

@@ -11,6 +11,7 @@
 #include "bindings.hpp"
 #include "strand/error.hpp"
 #include "strand/geometry/camera_model.hpp"
+#include "strand/geometry/projection.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/triangulation.hpp"
 
@@ -83,6 +84,118 @@ py::array triangulate(const StereoRig& rig, const py::array& uvLeft, const py::a
   return out;
 }
 
+Eigen::Vector3d rowOf(const py::detail::unchecked_reference<double, 2>& a, py::ssize_t i) {
+  return {a(i, 0), a(i, 1), a(i, 2)};
+}
+
+// Curve samples and their (t, n, b) frames, N x 3 each.
+struct FrameArrays {
+  Points point, tangent, normal, binormal;
+  py::ssize_t size() const { return point.shape(0); }
+};
+FrameArrays frameArraysOf(const py::array& p, const py::array& t, const py::array& n, const py::array& b) {
+  FrameArrays f{pointsOf(p, 3, "points"), pointsOf(t, 3, "tangents"), pointsOf(n, 3, "normals"),
+                pointsOf(b, 3, "binormals")};
+  for (const Points* a : {&f.tangent, &f.normal, &f.binormal})
+    require(a->shape(0) == f.size(), ErrorCode::InvalidArgument, "curve frames",
+            "points, tangents, normals and binormals must have the same number of rows");
+  return f;
+}
+
+py::dict projectFrames(const StereoRig& rig, const py::array& p, const py::array& t, const py::array& n,
+                       const py::array& b) {
+  const FrameArrays f = frameArraysOf(p, t, n, b);
+  const py::ssize_t N = f.size();
+  struct Side {
+    py::array_t<double> pixel, jacobian, depth, tangent, normal, binormal;
+  };
+  const auto makeSide = [N] {
+    return Side{py::array_t<double>({N, py::ssize_t{2}}),
+                py::array_t<double>({N, py::ssize_t{2}, py::ssize_t{3}}),
+                py::array_t<double>({N}),
+                py::array_t<double>({N, py::ssize_t{2}}),
+                py::array_t<double>({N, py::ssize_t{2}}),
+                py::array_t<double>({N, py::ssize_t{2}})};
+  };
+  Side sides[2] = {makeSide(), makeSide()};
+  auto P = f.point.unchecked<2>();
+  auto T = f.tangent.unchecked<2>();
+  auto Nm = f.normal.unchecked<2>();
+  auto B = f.binormal.unchecked<2>();
+  struct Out {
+    py::detail::unchecked_mutable_reference<double, 2> pixel;
+    py::detail::unchecked_mutable_reference<double, 3> jacobian;
+    py::detail::unchecked_mutable_reference<double, 1> depth;
+    py::detail::unchecked_mutable_reference<double, 2> tangent, normal, binormal;
+  };
+  Out out[2] = {{sides[0].pixel.mutable_unchecked<2>(), sides[0].jacobian.mutable_unchecked<3>(),
+                 sides[0].depth.mutable_unchecked<1>(), sides[0].tangent.mutable_unchecked<2>(),
+                 sides[0].normal.mutable_unchecked<2>(), sides[0].binormal.mutable_unchecked<2>()},
+                {sides[1].pixel.mutable_unchecked<2>(), sides[1].jacobian.mutable_unchecked<3>(),
+                 sides[1].depth.mutable_unchecked<1>(), sides[1].tangent.mutable_unchecked<2>(),
+                 sides[1].normal.mutable_unchecked<2>(), sides[1].binormal.mutable_unchecked<2>()}};
+  {
+    py::gil_scoped_release release;
+    forEachSample(N, "curve frame", [&](py::ssize_t i) {
+      const geometry::CurveFrame frame{rowOf(P, i), rowOf(T, i), rowOf(Nm, i), rowOf(B, i)};
+      const geometry::StereoFrameProjection s = geometry::projectStereo(rig, frame);
+      const geometry::FrameProjection* views[2] = {&s.left, &s.right};
+      for (int v = 0; v < 2; ++v) {
+        const geometry::FrameProjection& fp = *views[v];
+        Out& o = out[v];
+        for (int k = 0; k < 2; ++k) {
+          o.pixel(i, k) = fp.pixel[k];
+          o.tangent(i, k) = fp.tangent[k];
+          o.normal(i, k) = fp.normal[k];
+          o.binormal(i, k) = fp.binormal[k];
+          for (int c = 0; c < 3; ++c) o.jacobian(i, k, c) = fp.jacobian(k, c);
+        }
+        o.depth(i) = fp.depth;
+      }
+    });
+  }
+  py::dict d;
+  const char* names[2] = {"left", "right"};
+  for (int v = 0; v < 2; ++v) {
+    py::dict side;
+    side["pixel"] = sides[v].pixel;
+    side["jacobian"] = sides[v].jacobian;
+    side["depth"] = sides[v].depth;
+    side["tangent"] = sides[v].tangent;
+    side["normal"] = sides[v].normal;
+    side["binormal"] = sides[v].binormal;
+    d[names[v]] = side;
+  }
+  return d;
+}
+
+py::array deprojectFrames(const StereoRig& rig, const py::array& p, const py::array& t, const py::array& n,
+                          const py::array& b, const py::array& dLeft, const py::array& dRight) {
+  const FrameArrays f = frameArraysOf(p, t, n, b);
+  Points dl = pointsOf(dLeft, 2, "left_displacements"), dr = pointsOf(dRight, 2, "right_displacements");
+  require(dl.shape(0) == f.size() && dr.shape(0) == f.size(), ErrorCode::InvalidArgument, "deproject",
+          "one left and one right displacement per curve frame");
+  const py::ssize_t N = f.size();
+  py::array_t<double> out({N, py::ssize_t{3}});
+  auto P = f.point.unchecked<2>();
+  auto T = f.tangent.unchecked<2>();
+  auto Nm = f.normal.unchecked<2>();
+  auto B = f.binormal.unchecked<2>();
+  auto L = dl.unchecked<2>();
+  auto R = dr.unchecked<2>();
+  auto o = out.mutable_unchecked<2>();
+  {
+    py::gil_scoped_release release;
+    forEachSample(N, "curve frame", [&](py::ssize_t i) {
+      const geometry::CurveFrame frame{rowOf(P, i), rowOf(T, i), rowOf(Nm, i), rowOf(B, i)};
+      const geometry::Deprojection d = geometry::deproject(rig, frame, Eigen::Vector2d(L(i, 0), L(i, 1)),
+                                                           Eigen::Vector2d(R(i, 0), R(i, 1)));
+      for (int c = 0; c < 3; ++c) o(i, c) = d.displacement[c];
+    });
+  }
+  return out;
+}
+
 }  // namespace
 
 void bindGeometry(py::module_& m) {
@@ -134,7 +247,18 @@ void bindGeometry(py::module_& m) {
            "uv_right), each N x 2 pixels. A point not in front of a camera is an InvalidArgument naming it.")
       .def("triangulate", &triangulate, py::arg("uv_left"), py::arg("uv_right"),
            "Triangulates N matched pixel pairs (N x 2 each): N x 3 points in the left-camera frame (DLT, "
-           "then Levenberg-Marquardt on the reprojection error, distortion included).");
+           "then Levenberg-Marquardt on the reprojection error, distortion included).")
+      .def("project_frames", &projectFrames, py::arg("points"), py::arg("tangents"), py::arg("normals"),
+           py::arg("binormals"),
+           "Projects N curve samples with their (t, n, b) frames (N x 3 each) into both views (Jackson 2016, "
+           "3.6.5): {'left': {...}, 'right': {...}}, each with 'pixel' N x 2, 'jacobian' N x 2 x 3 (d(u, v) "
+           "/ dX), "
+           "'depth' N and the projected basis 'tangent', 'normal', 'binormal' N x 2.")
+      .def(
+          "deproject", &deprojectFrames, py::arg("points"), py::arg("tangents"), py::arg("normals"),
+          py::arg("binormals"), py::arg("left_displacements"), py::arg("right_displacements"),
+          "The least-squares 3-D displacement (N x 3) of each curve sample from its 2-D displacements in the "
+          "two views (N x 2 each), Eq. 3.16 on the frame's basis.");
 
   m.def(
       "read_rig", [](const std::string& path) { return geometry::readRig(path); }, py::arg("path"),
