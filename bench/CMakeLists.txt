@@ -85,3 +85,10 @@ if(STRAND_GSTREAMER_FOUND AND GST_APP_FOUND)
   set_target_properties(strand_gst_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   add_dependencies(strand_gst_bench gststrand)
 endif()
+
+# strand_pipeline_overhead_bench: the C++ Pipeline on raw frames, the
+# baseline bench/python_overhead.py compares the Python module against.
+add_executable(strand_pipeline_overhead_bench ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_overhead_bench.cpp)
+target_link_libraries(strand_pipeline_overhead_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json
+                                                             strand_warnings)
+set_target_properties(strand_pipeline_overhead_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

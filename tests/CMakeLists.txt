@@ -90,3 +90,8 @@ add_executable(c_api_example ${PROJECT_SOURCE_DIR}/examples/c/main.c)
 set_target_properties(c_api_example PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_link_libraries(c_api_example PRIVATE strand_c strand_warnings)
 add_test(NAME CApiExample COMMAND c_api_example)
+
+# The Python module's pytest files (tests/python/), when the module is built.
+if(TARGET strand_python)
+  add_subdirectory(python)
+endif()

@@ -24,7 +24,7 @@ add_library(gststrand MODULE
   ${CMAKE_CURRENT_SOURCE_DIR}/flow_colour_wheel.cpp)
 target_include_directories(gststrand PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gststrand PRIVATE strand_engine PkgConfig::GST strand_warnings)
-target_compile_definitions(gststrand PRIVATE STRAND_VERSION="${PROJECT_VERSION}" PACKAGE="strand"
+target_compile_definitions(gststrand PRIVATE PACKAGE="strand"
                                              GST_PACKAGE_NAME="Strand" GST_PACKAGE_ORIGIN="Strand")
 # GLib's G_DEFINE_TYPE and friends cast function pointers in ways
 # -Wpedantic flags in C++; the rest of the warnings stay fatal.

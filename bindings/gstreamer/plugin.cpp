@@ -3,6 +3,7 @@
 
 #include "strand_flow_element.hpp"
 #include "strand_frangi_element.hpp"
+#include "strand/version.hpp"
 
 GST_DEBUG_CATEGORY(strand_gst_debug);
 
@@ -16,4 +17,4 @@ static gboolean plugin_init(GstPlugin* plugin) {
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, strand,
                   "Strand: Frangi vesselness and optical flow on cpu, Vulkan or OpenCL", plugin_init,
-                  STRAND_VERSION, "unknown", GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)
+                  STRAND_VERSION_STRING, "unknown", GST_PACKAGE_NAME, GST_PACKAGE_ORIGIN)
