@@ -50,3 +50,10 @@ set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
 target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
 set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_needle_flow_bench: time per frame of the tissue-motion needle
+# detector on each backend (docs/needle-tracking.md).
+add_executable(strand_needle_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_flow_detector_bench.cpp)
+target_link_libraries(strand_needle_flow_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
+                                                       strand_warnings)
+set_target_properties(strand_needle_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

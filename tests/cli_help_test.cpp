@@ -76,6 +76,7 @@ const std::map<std::string, Names>& expectedOptions() {
        {"CASE", "--out", "--frames", "--size", "--fps", "--seed", "--video", "--diameter", "--blur",
         "--noise", "--json", "--quiet"}},
       {"synth-needle", {"--out", "--frames", "--size", "--fps", "--seed", "--video", "--json", "--quiet"}},
+      {"eval-needle", {"--track", "--truth", "--pixel-pitch", "--json"}},
       {"validate", join({{"--input", "--size", "--channel", "--tolerance-scale", "--json"},
                          kBackend,
                          kFrangi,

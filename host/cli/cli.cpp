@@ -32,7 +32,8 @@ int runCli(int argc, char** argv) {
         addInfo(app),        addFrangi(app),          addBench(app),           addDemo(app),
         addEvalBlur(app),    addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
         addEvalFlow(app),    addEvalFrangi(app),      addMotionSegment(app),   addRectify(app),
-        addTriangulate(app), addSynthThread(app),     addSynthNeedle(app),     addValidate(app)};
+        addTriangulate(app), addSynthThread(app),     addSynthNeedle(app),     addValidate(app),
+        addEvalNeedle(app)};
     for (const Command& c : commands) c.app->group("Commands");
 
     const std::string first = argc < 2 ? "" : argv[1];

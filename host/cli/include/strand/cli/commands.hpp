@@ -44,6 +44,7 @@ Command addRectify(CLI::App& strand);
 Command addTriangulate(CLI::App& strand);
 Command addSynthThread(CLI::App& strand);
 Command addSynthNeedle(CLI::App& strand);
+Command addEvalNeedle(CLI::App& strand);
 Command addValidate(CLI::App& strand);
 
 // The shared option groups: each is defined once and added to every command
