@@ -203,6 +203,31 @@ TEST(NeedleFlowDetector, MotionFarFromTheKinematicNeedleIsNotTheNeedle) {
   EXPECT_LT((found.tip - (mid + 14.0 * k.direction())).norm(), 3.0) << found.tip.transpose();
 }
 
+TEST(NeedleFlowDetector, TissueMovingBackwardsIsNotTheNeedle) {
+  auto backend = cpuBackend();
+  ASSERT_TRUE(backend);
+  // A band on the kinematic shaft moves 2 px against the insertion, as the
+  // dragged tissue does when it relaxes after the needle stops.
+  const cv::Mat tissue = texture(160, 160, 13);
+  const NeedleLine k = handLine();
+  const Eigen::Vector2d back = -2.0 * k.direction();
+  const cv::Mat shifted = translated(tissue, back.x(), back.y());
+  cv::Mat moved = tissue.clone(), band = cv::Mat::zeros(tissue.size(), CV_8U);
+  const Eigen::Vector2d mid = k.entry + 0.6 * k.length * k.direction();
+  cv::ellipse(band, cv::Point2d(mid.x(), mid.y()), cv::Size(14, 4), 35.0, 0, 360, cv::Scalar(255),
+              cv::FILLED);
+  shifted.copyTo(moved, band);
+  FlowNeedleDetector detector(*backend);
+  const NeedleDetection d = detector.detect(io::toGrey(tissue), io::toGrey(moved), k);
+  EXPECT_FALSE(d.ok);
+  EXPECT_NE(d.reason.find("against the insertion"), std::string::npos) << d.reason;
+  // Without the check the band is taken for the needle.
+  FlowDetectorParams p;
+  p.requireForwardMotion = false;
+  FlowNeedleDetector lenient(*backend, p);
+  EXPECT_TRUE(lenient.detect(io::toGrey(tissue), io::toGrey(moved), k).ok);
+}
+
 TEST(NeedleFlowDetector, AgreesAcrossBackends) {
   const eval::NeedleScene scene(sceneOptions());
   const int first = 18, last = 21;

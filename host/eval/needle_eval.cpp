@@ -167,7 +167,7 @@ std::vector<NeedleTruthRecord> readNeedleTruth(const std::string& path) {
 NeedleEvaluation evaluateNeedleTrack(const std::vector<NeedleTrackRecord>& track,
                                      const std::vector<NeedleTruthRecord>& truth, double pixelPitchMm) {
   require(std::isfinite(pixelPitchMm) && pixelPitchMm > 0, ErrorCode::InvalidArgument, "--pixel-pitch",
-          "must be > 0 mm per pixel, got " + std::to_string(pixelPitchMm));
+          "must be > 0 mm per pixel, got " + io::Json(pixelPitchMm).dump());
   require(!track.empty(), ErrorCode::InvalidArgument, "eval-needle", "the track has no frames");
   require(!truth.empty(), ErrorCode::InvalidArgument, "eval-needle", "the truth has no frames");
   std::unordered_map<int, const NeedleTruthRecord*> byFrame;

@@ -198,6 +198,8 @@ NeedleDetection FlowNeedleDetector::detectFromFlow(const Image& flow, const Need
   Eigen::Vector2d meanFlow = Eigen::Vector2d::Zero();
   for (const Eigen::Vector2i& p : pixels)
     meanFlow += Eigen::Vector2d(residual.at(p.x(), p.y(), 0), residual.at(p.x(), p.y(), 1));
+  if (params_.requireForwardMotion && meanFlow.dot(kDir) <= 0)
+    return none("moving region moves against the insertion (tissue relaxing, or the needle withdrawn)");
   if (meanFlow.norm() > 1e-9)
     candidates.push_back(meanFlow.dot(kDir) < 0 ? -meanFlow.normalized() : meanFlow.normalized());
   if (candidates.empty())

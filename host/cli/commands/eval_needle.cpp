@@ -39,7 +39,7 @@ int runEvalNeedle(const EvalNeedleArgs& args) {
   // a bad pitch costs no reading.
   const double pitch = io::jsonFloat(*args.pixelPitch);
   require(std::isfinite(pitch) && pitch > 0, ErrorCode::InvalidArgument, "--pixel-pitch",
-          "must be > 0 mm per pixel, got " + std::to_string(pitch));
+          "must be > 0 mm per pixel, got " + io::Json(pitch).dump());
   const auto track = eval::readNeedleTrack(*args.track);
   const auto truth = eval::readNeedleTruth(*args.truth);
   const eval::NeedleEvaluation ev = eval::evaluateNeedleTrack(track, truth, pitch);

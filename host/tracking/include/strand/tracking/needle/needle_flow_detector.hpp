@@ -17,8 +17,9 @@
 //      the entry where the axis crosses the kinematic entry row.
 //
 // ok = false, with the reason, when no region moves near the kinematics, the
-// region is smaller than `minAreaPx`, it has no axis, or the axis is more
-// than `maxAngleDifferenceDeg` off the kinematic angle.
+// region is smaller than `minAreaPx`, it moves against the insertion, it has
+// no axis, or the axis is more than `maxAngleDifferenceDeg` off the
+// kinematic angle.
 #pragma once
 
 #include <Eigen/Core>
@@ -54,6 +55,11 @@ struct FlowDetectorParams {
   // Half-width of the band around the axis in which the tip is searched
   // (px): the region's ragged edge must not move the tip sideways.
   double tipCorridorPx = 2.0;
+  // The region's mean residual flow must point along the insertion: an
+  // advancing needle drags the tissue forwards, while tissue that relaxes
+  // after the needle stops (or a withdrawal) moves backwards, and Eq. 4.5's
+  // |v . d| labels both as moving.
+  bool requireForwardMotion = true;
   // Carry each pair's mask into the next pair's segmentation (the temporal
   // prior, alpha above).
   bool temporalPrior = true;
