@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -21,6 +22,13 @@ double msSince(Clock::time_point t0) {
 }
 
 constexpr double kDegree = std::numbers::pi / 180.0;
+
+// One decimal: "23.9", not std::to_string's "23.863791".
+std::string oneDecimal(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f", v);
+  return text;
+}
 
 std::string sizeText(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
@@ -83,14 +91,14 @@ void FlowDetectorParams::validate() const {
   seg.validate();
   const auto positive = [](double v, const char* name) {
     require(std::isfinite(v) && v > 0, ErrorCode::InvalidArgument, std::string("flow detector ") + name,
-            "must be finite and > 0, got " + std::to_string(v));
+            "must be finite and > 0, got " + oneDecimal(v));
   };
   positive(searchRadiusPx, "searchRadiusPx");
   positive(tipCorridorPx, "tipCorridorPx");
   positive(maxAngleDifferenceDeg, "maxAngleDifferenceDeg");
   require(maxAngleDifferenceDeg <= 90, ErrorCode::InvalidArgument, "flow detector maxAngleDifferenceDeg",
           "must be <= 90 degrees (the axis is signed towards the kinematics), got " +
-              std::to_string(maxAngleDifferenceDeg));
+              oneDecimal(maxAngleDifferenceDeg));
   require(minAreaPx >= 2, ErrorCode::InvalidArgument, "flow detector minAreaPx",
           "must be >= 2 (one pixel has no axis)");
 }
@@ -180,7 +188,7 @@ NeedleDetection FlowNeedleDetector::detectFromFlow(const Image& flow, const Need
     }
   }
   if (best < 0)
-    return none("no moving region within " + std::to_string(params_.searchRadiusPx) +
+    return none("no moving region within " + oneDecimal(params_.searchRadiusPx) +
                 " px of the kinematic needle (" + std::to_string(regions.pixels.size()) + " elsewhere)");
   const std::vector<Eigen::Vector2i>& pixels = regions.pixels[static_cast<std::size_t>(best)];
   trace_.region = motion::LabelMask(w, h);
@@ -209,8 +217,8 @@ NeedleDetection FlowNeedleDetector::detectFromFlow(const Image& flow, const Need
     if (angleBetween(c, kDir) < angleBetween(axis, kDir)) axis = c;
   const double off = angleBetween(axis, kDir) / kDegree;
   if (off > params_.maxAngleDifferenceDeg)
-    return none("axis " + std::to_string(off) + " deg off the kinematic angle (limit " +
-                std::to_string(params_.maxAngleDifferenceDeg) + ")");
+    return none("axis " + oneDecimal(off) + " deg off the kinematic angle (limit " +
+                oneDecimal(params_.maxAngleDifferenceDeg) + ")");
 
   // Step 6: the furthest region pixel along the axis, near it.
   const Eigen::Vector2d centroid = pca.centroid;
