@@ -14,9 +14,9 @@ namespace strand::tracking::needle {
 
 struct NeedleDetection {
   bool ok = false;
-  std::string detector;  // "hough", "ransac", ...
-  std::string reason;    // why not ok, or why a fallback was taken; empty otherwise
-  Eigen::Vector2d tip = Eigen::Vector2d::Zero();    // px
+  std::string detector;                           // "hough", "ransac", ...
+  std::string reason;                             // why not ok, or why a fallback was taken; empty otherwise
+  Eigen::Vector2d tip = Eigen::Vector2d::Zero();  // px
   Eigen::Vector2d entry = Eigen::Vector2d::Zero();  // px, on the entry row
   double angle = 0.0;                               // radians, entry -> tip, atan2(dy, dx)
   Box box;                                          // around the detected shaft, px
