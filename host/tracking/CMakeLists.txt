@@ -1,3 +1,4 @@
-# Trackers that follow an instrument or the rig over time. The needle's flow
-# detector runs the tissue-motion segmentation of strand_motion.
-strand_host_library(tracking PUBLIC strand_geometry strand_motion)
+# Trackers that follow an instrument or the rig over time.
+# strand_motion: the needle's flow detector runs its tissue-motion segmentation.
+# opencv_imgproc: the needle detectors (Otsu, HoughLinesP, Sobel, median).
+strand_host_library(tracking PUBLIC strand_geometry strand_motion PRIVATE opencv_imgproc)
