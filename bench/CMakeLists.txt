@@ -60,7 +60,7 @@ target_link_libraries(strand_needle_detectors_bench PRIVATE strand_tracking stra
 set_target_properties(strand_needle_detectors_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # strand_c_api_bench: the C API's throughput and latency overhead over the
-# C++ Pipeline on the same frames (docs/embedding-c.md).
+# C++ Pipeline on the same frames (docs/embedding.md, "C API").
 if(TARGET strand_c)
   add_executable(strand_c_api_bench ${CMAKE_CURRENT_SOURCE_DIR}/c_api_bench.cpp
                                     ${CMAKE_CURRENT_SOURCE_DIR}/plain_bench_inputs.cpp)
@@ -70,7 +70,7 @@ if(TARGET strand_c)
 endif()
 
 # strand_gst_bench: appsrc ! strandfrangi ! appsink next to the direct C++
-# pipeline on the same frames (docs/embedding-gstreamer.md). Only with the
+# pipeline on the same frames (docs/embedding.md, "GStreamer"). Only with the
 # GStreamer dev packages; it loads the plugin from the build tree.
 include(${PROJECT_SOURCE_DIR}/bindings/gstreamer/find_gstreamer.cmake)
 if(STRAND_GSTREAMER_FOUND)

@@ -3,7 +3,7 @@
 // same frames and parameters, both with two frames in flight; prints JSON
 // with frames/s, process CPU time per frame, the overheads in percent and
 // the latencies
-// (docs/embedding-gstreamer.md). Runs alternate C++ / GStreamer --repeats
+// (docs/embedding.md, "GStreamer"). Runs alternate C++ / GStreamer --repeats
 // times and report the median of each, so load drift hits both alike.
 #include <sys/resource.h>
 

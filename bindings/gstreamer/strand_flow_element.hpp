@@ -1,7 +1,7 @@
 // strandflow: dense optical flow (Brox 2004) between consecutive video
 // frames on a Strand backend, out as the Middlebury colour wheel (RGBx /
 // BGRx) or as the vectors (video/x-strand-float, format=UV32F).
-// docs/embedding-gstreamer.md.
+// docs/embedding.md, "GStreamer".
 #pragma once
 
 #include <gst/base/gstbasetransform.h>

@@ -1,6 +1,6 @@
 // strandfrangi: Frangi vesselness of each video frame on a Strand backend,
 // out as a float stream (video/x-strand-float, format=GRAY32F) or drawn
-// over the input (output=overlay). docs/embedding-gstreamer.md.
+// over the input (output=overlay). docs/embedding.md, "GStreamer".
 #pragma once
 
 #include <gst/base/gstbasetransform.h>

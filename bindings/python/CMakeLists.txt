@@ -40,7 +40,7 @@ foreach(py IN LISTS STRAND_PYTHON_PACKAGE)
 endforeach()
 
 # import strand with PYTHONPATH=<prefix>/lib/python3/dist-packages (Debian's
-# own layout for modules of every python3 version; docs/embedding-python.md).
+# own layout for modules of every python3 version; docs/embedding.md, "Python").
 include(GNUInstallDirs)
 set(STRAND_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/strand)
 install(TARGETS strand_python LIBRARY DESTINATION ${STRAND_PYTHON_INSTALL_DIR} COMPONENT python)

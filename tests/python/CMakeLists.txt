@@ -19,7 +19,7 @@ foreach(test IN LISTS STRAND_PYTHON_TESTS)
 endforeach()
 
 # The installed package imports with the documented PYTHONPATH
-# (docs/embedding-python.md): install the python component into the build
+# (docs/embedding.md, "Python"): install the python component into the build
 # tree, then import it from there, with the source and build trees off the path.
 set(STRAND_PYTHON_TEST_PREFIX ${CMAKE_BINARY_DIR}/python-install-test)
 add_test(NAME python_install

@@ -1,5 +1,5 @@
 // NumPy arrays in and out of the engine, without copies where the layout
-// allows (docs/embedding-python.md, "No copies"):
+// allows (docs/embedding.md, "Python", "No copies"):
 //  - in: an ImageView straight on the array's buffer when each row's pixels
 //    are contiguous (any positive row stride); otherwise a C-contiguous copy;
 //  - out: an array whose base is a capsule owning the engine's Image.

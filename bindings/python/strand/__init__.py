@@ -2,7 +2,7 @@
 optical flow, stereo geometry and frame pipelines on cpu, Vulkan and OpenCL.
 
 NumPy arrays go in without a copy where their layout allows and come back
-owning the engine's images (docs/embedding-python.md).
+owning the engine's images (docs/embedding.md, "Python").
 """
 
 from ._strand import (
