@@ -102,3 +102,18 @@ step(c-pkg-config-build
      COMMAND ${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/${LIBDIR}/pkgconfig
              make -C ${examples}/c BUILD=${WORK_DIR}/c-pkg-config)
 step(c-pkg-config-run COMMAND ${WORK_DIR}/c-pkg-config/strand_c_example)
+
+# The GStreamer plugin, when it was built: gst-inspect-1.0 finds it in the
+# prefix alone (its own registry file, so no home folder is needed) and
+# loads it, which needs its RPATH to the prefix's libstrand_engine.
+find_program(GST_INSPECT gst-inspect-1.0)
+file(GLOB gst_plugin ${prefix}/${LIBDIR}/gstreamer-1.0/libgststrand.so)
+if(gst_plugin AND GST_INSPECT)
+  step(gstreamer-inspect
+       COMMAND ${CMAKE_COMMAND} -E env GST_PLUGIN_PATH=${prefix}/${LIBDIR}/gstreamer-1.0
+               GST_PLUGIN_SYSTEM_PATH_1_0= GST_REGISTRY_1_0=${WORK_DIR}/gst-registry.bin
+               ${GST_INSPECT} strandfrangi OUTPUT_VARIABLE inspect)
+  if(NOT inspect MATCHES "sigmas")
+    message(FATAL_ERROR "[gstreamer-inspect] the installed strandfrangi lists no 'sigmas' property")
+  endif()
+endif()

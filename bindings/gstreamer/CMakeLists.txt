@@ -32,6 +32,12 @@ target_compile_options(gststrand PRIVATE -Wno-pedantic -fvisibility=hidden)
 set_target_properties(gststrand PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${STRAND_GST_PLUGIN_DIR}
                                            CXX_VISIBILITY_PRESET hidden)
 
+# Installed where GStreamer looks for plugins under the prefix
+# (GST_PLUGIN_PATH=<prefix>/lib/gstreamer-1.0); it finds libstrand_engine one
+# folder up.
+set_target_properties(gststrand PROPERTIES INSTALL_RPATH "$ORIGIN/..")
+install(TARGETS gststrand LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/gstreamer-1.0)
+
 if(STRAND_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -19,11 +19,11 @@ foreach(test IN LISTS STRAND_PYTHON_TESTS)
 endforeach()
 
 # The installed package imports with the documented PYTHONPATH
-# (docs/embedding.md, "Python"): install the python component into the build
-# tree, then import it from there, with the source and build trees off the path.
+# (docs/embedding.md, "Python"): install the build into a folder of the build
+# tree (the module and the shared libraries it links), then import it from there, with the source and build trees off the path.
 set(STRAND_PYTHON_TEST_PREFIX ${CMAKE_BINARY_DIR}/python-install-test)
 add_test(NAME python_install
          COMMAND ${CMAKE_COMMAND} -E env --unset=PYTHONPATH
-                 sh -c "${CMAKE_COMMAND} --install '${CMAKE_BINARY_DIR}' --prefix '${STRAND_PYTHON_TEST_PREFIX}' --component python >/dev/null && cd / && PYTHONPATH='${STRAND_PYTHON_TEST_PREFIX}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages' ${Python_EXECUTABLE} -c \"import strand, numpy; assert strand.__file__.startswith('${STRAND_PYTHON_TEST_PREFIX}'), strand.__file__; print(strand.__version__, strand.frangi(numpy.ones((96, 128), numpy.uint8))['vesselness'].shape)\"")
+                 sh -c "${CMAKE_COMMAND} --install '${CMAKE_BINARY_DIR}' --prefix '${STRAND_PYTHON_TEST_PREFIX}' >/dev/null && cd / && PYTHONPATH='${STRAND_PYTHON_TEST_PREFIX}/${CMAKE_INSTALL_LIBDIR}/python3/dist-packages' ${Python_EXECUTABLE} -c \"import strand, numpy; assert strand.__file__.startswith('${STRAND_PYTHON_TEST_PREFIX}'), strand.__file__; print(strand.__version__, strand.frangi(numpy.ones((96, 128), numpy.uint8))['vesselness'].shape)\"")
 set_tests_properties(python_install PROPERTIES LABELS "python" TIMEOUT 120
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${CMAKE_BINARY_DIR}/pycache")
