@@ -21,6 +21,9 @@
 #define FLOAT4(x, y, z, w) ((float4)(x, y, z, w))
 #define TO_FLOAT(x) ((float)(x))
 #define TO_INT(x) ((int)(x))
+#define BITS_TO_FLOAT(u) as_float(u)
+// FP_CONTRACT OFF (kernels/common.clh) already forbids fusing.
+#define PRECISE
 // C needs the typedef to use the bare name.
 #define STRUCT(name) \
   typedef struct name name; \
@@ -35,6 +38,9 @@
 #define FLOAT4(x, y, z, w) vec4(x, y, z, w)
 #define TO_FLOAT(x) float(x)
 #define TO_INT(x) int(x)
+#define BITS_TO_FLOAT(u) uintBitsToFloat(u)
+// No fused multiply-add in this value's expression (SPIR-V NoContraction).
+#define PRECISE precise
 #define STRUCT(name) struct name
 #define fabs abs
 #define fmax max

@@ -49,7 +49,7 @@ TEST(StageRegistry, NamesAreUniqueAndMatchTheStages) {
       EXPECT_EQ(e.make({})->name(), e.name);
     }
   }
-  EXPECT_EQ(stages.size(), 7u);
+  EXPECT_EQ(stages.size(), 8u);
   EXPECT_EQ(benchRegistry().size(), benches.size());
   EXPECT_EQ(benchRegistry("stereo").size(), 4u);
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstring>
 
 #include "strand/error.hpp"
 
@@ -12,6 +14,12 @@ struct Pipeline::Slot {
   std::map<std::string, DeviceImage> ports;
   std::vector<std::map<std::string, Buffer>> scratch;  // one map per stage
   std::map<std::string, Image> host;                   // readback targets
+  std::map<std::string, Buffer> ownInputs;  // the input ports' own buffers (a frame may lend its own)
+  // Buffers of each device-output port; one is free when only the pool holds it.
+  std::map<std::string, std::vector<Buffer>> outputPool;
+  Buffer raw;  // the host rows of submit(ImageView), as uploaded
+  std::map<std::string, Buffer> convertScratch;
+  bool converted = false;  // this frame ran convert (its first timer)
   bool busy = false;
   std::uint64_t frame = 0;
   std::chrono::steady_clock::time_point submitted;
@@ -76,6 +84,14 @@ void Pipeline::finalize() {
     require(portChannels_.count(name) > 0, ErrorCode::InvalidArgument, "pipeline",
             "readback port '" + name + "' does not exist");
   }
+  for (const auto& name : options_.deviceOutputs) {
+    require(portChannels_.count(name) > 0, ErrorCode::InvalidArgument, "pipeline",
+            "device output port '" + name + "' does not exist");
+    for (const auto& in : options_.inputs) {
+      require(in.name != name, ErrorCode::InvalidArgument, "pipeline",
+              "device output port '" + name + "' is a pipeline input");
+    }
+  }
   const std::size_t px = static_cast<std::size_t>(width_) * height_;
   for (int i = 0; i < options_.framesInFlight; ++i) {
     auto slot = std::make_unique<Slot>();
@@ -83,6 +99,7 @@ void Pipeline::finalize() {
     for (const auto& [name, ch] : portChannels_) {
       slot->ports[name] = DeviceImage{backend_.createBuffer(px * ch * sizeof(float)), width_, height_, ch};
     }
+    for (const auto& in : options_.inputs) slot->ownInputs[in.name] = slot->ports.at(in.name).buffer;
     slot->scratch.resize(stages_.size());
     slots_.push_back(std::move(slot));
   }
@@ -96,13 +113,110 @@ std::uint64_t Pipeline::submit(const Image& frame) {
   return submit(std::map<std::string, Image>{{options_.inputs[0].name, frame}});
 }
 
-std::uint64_t Pipeline::submit(const ImageView& frame) {
+void Pipeline::requireSingleInput(int channels, const char* kind) const {
   require(options_.inputs.size() == 1, ErrorCode::InvalidArgument, "pipeline",
           "this pipeline has several inputs: submit one image per input port");
-  require(options_.inputs[0].channels == 1, ErrorCode::InvalidArgument, "pipeline",
-          "an image view feeds a 1-channel input; '" + options_.inputs[0].name + "' has " +
-              std::to_string(options_.inputs[0].channels));
-  return submit(toGreyImage(frame, "pipeline input '" + options_.inputs[0].name + "'"));
+  if (channels > 0) {
+    require(options_.inputs[0].channels == channels, ErrorCode::InvalidArgument, "pipeline",
+            std::string(kind) + " feeds a " + std::to_string(channels) + "-channel input; '" +
+                options_.inputs[0].name + "' has " + std::to_string(options_.inputs[0].channels));
+  }
+}
+
+namespace {
+
+// toGreyImage() rejects non-finite float samples; the device conversion keeps
+// that behaviour for host views with one pass over the samples it reads.
+void requireFiniteSamples(const ImageView& view, const std::string& what) {
+  const int ch = channelsOf(view.layout);
+  const int used = ch == 4 ? 3 : ch;
+  const auto* base = static_cast<const unsigned char*>(view.data);
+  for (int y = 0; y < view.height; ++y) {
+    const unsigned char* row = base + static_cast<std::size_t>(y) * view.stride();
+    for (int x = 0; x < view.width; ++x) {
+      for (int c = 0; c < used; ++c) {
+        float v;
+        std::memcpy(&v, row + (static_cast<std::size_t>(x) * ch + c) * sizeof(float), sizeof(float));
+        if (!std::isfinite(v)) {
+          throw Error(ErrorCode::InvalidImage, what,
+                      "non-finite value at pixel (" + std::to_string(x) + ", " + std::to_string(y) + ")");
+        }
+      }
+    }
+  }
+}
+
+void requireFrameSize(int width, int height, int expectedWidth, int expectedHeight, const std::string& what) {
+  require(width == expectedWidth && height == expectedHeight, ErrorCode::InvalidImage, what,
+          "frame is " + std::to_string(width) + "x" + std::to_string(height) + ", pipeline expects " +
+              std::to_string(expectedWidth) + "x" + std::to_string(expectedHeight));
+}
+
+void requireDeviceBuffer(const Backend& backend, const Buffer& buffer, std::size_t bytes,
+                         const std::string& what) {
+  require(static_cast<bool>(buffer), ErrorCode::InvalidArgument, what, "the buffer is empty");
+  require(backend.owns(buffer), ErrorCode::InvalidArgument, what,
+          std::string("the buffer belongs to another backend, not this pipeline's ") +
+              toString(backend.kind()) + " device '" + backend.info().name + "'");
+  require(buffer.bytes() >= bytes, ErrorCode::InvalidArgument, what,
+          "the buffer holds " + std::to_string(buffer.bytes()) + " bytes, the frame needs " +
+              std::to_string(bytes));
+}
+
+}  // namespace
+
+std::uint64_t Pipeline::submit(const ImageView& frame) {
+  requireSingleInput(1, "an image view");
+  const std::string what = "pipeline input '" + options_.inputs[0].name + "'";
+  validateImageView(frame, what);
+  requireFrameSize(frame.width, frame.height, width_, height_, what);
+  if (frame.type == PixelType::F32) requireFiniteSamples(frame, what);
+  const ConvertParams params = convertParamsOf(frame);
+  params.validate(width_, height_);
+  // The rows as they lie in memory, stride included, up to a whole word.
+  const std::size_t rawBytes = params.rawBytes(width_, height_);
+  const std::size_t span = static_cast<std::size_t>(height_ - 1) * frame.stride() + frame.rowBytes();
+  const void* src = frame.data;
+  if (span != rawBytes) {  // never read past the caller's last byte
+    padded_.assign(rawBytes, 0);
+    std::memcpy(padded_.data(), frame.data, span);
+    src = padded_.data();
+  }
+  Slot& slot = beginFrame();
+  if (!slot.raw || slot.raw.bytes() < rawBytes) slot.raw = backend_.createBuffer(rawBytes);
+  slot.commands->upload(slot.raw, src, rawBytes);
+  recordConvert(slot, slot.raw, params);
+  return recordAndSubmit(slot);
+}
+
+std::uint64_t Pipeline::submit(const DeviceImage& frame) {
+  requireSingleInput(0, "");
+  const PortSpec& in = options_.inputs[0];
+  const std::string what = "pipeline input '" + in.name + "'";
+  requireFrameSize(frame.width, frame.height, width_, height_, what);
+  require(frame.channels == in.channels, ErrorCode::InvalidImage, what,
+          "device frame has " + std::to_string(frame.channels) + " channels, the input has " +
+              std::to_string(in.channels));
+  requireDeviceBuffer(backend_, frame.buffer,
+                      static_cast<std::size_t>(width_) * height_ * in.channels * sizeof(float), what);
+  Slot& slot = beginFrame();
+  slot.ports.at(in.name).buffer = frame.buffer;  // lent for this frame; beginFrame() restores
+  return recordAndSubmit(slot);
+}
+
+std::uint64_t Pipeline::submit(const DeviceFrameView& frame) {
+  requireSingleInput(1, "a device frame view");
+  const std::string what = "pipeline input '" + options_.inputs[0].name + "'";
+  requireFrameSize(frame.width, frame.height, width_, height_, what);
+  ConvertParams params;
+  params.type = frame.type;
+  params.layout = frame.layout;
+  params.strideBytes = frame.strideBytes;
+  params.validate(width_, height_);
+  requireDeviceBuffer(backend_, frame.buffer, params.rawBytes(width_, height_), what);
+  Slot& slot = beginFrame();
+  recordConvert(slot, frame.buffer, params);
+  return recordAndSubmit(slot);
 }
 
 std::uint64_t Pipeline::submit(const std::map<std::string, Image>& inputs) {
@@ -116,18 +230,56 @@ std::uint64_t Pipeline::submit(const std::map<std::string, Image>& inputs) {
     const Image& frame = it->second;
     const std::string what = "pipeline input '" + spec.name + "'";
     validateImage(frame, spec.channels, what);
-    require(frame.width() == width_ && frame.height() == height_, ErrorCode::InvalidImage, what,
-            "frame is " + std::to_string(frame.width()) + "x" + std::to_string(frame.height()) +
-                ", pipeline expects " + std::to_string(width_) + "x" + std::to_string(height_));
+    requireFrameSize(frame.width(), frame.height(), width_, height_, what);
   }
-  if (!finalized_) finalize();
-  const std::uint64_t id = next_;
-  Slot& slot = *slots_[id % slots_.size()];
-  if (slot.busy) collect(slot);
-  CommandList& cmd = *slot.commands;
-  cmd.reset();
+  Slot& slot = beginFrame();
   for (const auto& [name, frame] : inputs)
-    cmd.upload(slot.ports.at(name).buffer, frame.data(), frame.bytes());
+    slot.commands->upload(slot.ports.at(name).buffer, frame.data(), frame.bytes());
+  return recordAndSubmit(slot);
+}
+
+Pipeline::Slot& Pipeline::beginFrame() {
+  if (!finalized_) finalize();
+  Slot& slot = *slots_[next_ % slots_.size()];
+  if (slot.busy) collect(slot);
+  slot.commands->reset();  // drops the list's references to last frame's buffers
+  for (const auto& [name, own] : slot.ownInputs) slot.ports.at(name).buffer = own;
+  // Each device output gets a buffer no caller holds any more (or a new one).
+  for (const auto& name : options_.deviceOutputs) {
+    DeviceImage& port = slot.ports.at(name);
+    port.buffer = Buffer();
+    std::vector<Buffer>& pool = slot.outputPool[name];
+    auto freeOne = std::find_if(pool.begin(), pool.end(), [](const Buffer& b) { return b.useCount() == 1; });
+    if (freeOne == pool.end()) {
+      pool.push_back(
+          backend_.createBuffer(static_cast<std::size_t>(width_) * height_ * port.channels * sizeof(float)));
+      freeOne = std::prev(pool.end());
+    }
+    port.buffer = *freeOne;
+  }
+  slot.converted = false;
+  return slot;
+}
+
+void Pipeline::recordConvert(Slot& slot, const Buffer& raw, const ConvertParams& params) {
+  if (!convert_ || convertParams_.type != params.type || convertParams_.layout != params.layout ||
+      convertParams_.stride(width_) != params.stride(width_)) {
+    convert_ = makeConvertStage(params);
+    convertParams_ = params;
+  }
+  // The stage's "raw" and "image" ports, bound to this frame's buffers.
+  std::map<std::string, DeviceImage> ports{{"raw", DeviceImage{raw, width_, height_, 1}},
+                                           {"image", slot.ports.at(options_.inputs[0].name)}};
+  StageContext ctx(backend_, *slot.commands, width_, height_, ports, slot.convertScratch, "convert");
+  slot.commands->beginTimer("convert");
+  convert_->compute(ctx);
+  slot.commands->endTimer();
+  slot.converted = true;
+}
+
+std::uint64_t Pipeline::recordAndSubmit(Slot& slot) {
+  const std::uint64_t id = next_;
+  CommandList& cmd = *slot.commands;
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     StageContext ctx(backend_, cmd, width_, height_, slot.ports, slot.scratch[i], stages_[i]->name());
     cmd.beginTimer(stages_[i]->name());
@@ -158,10 +310,12 @@ void Pipeline::collect(Slot& slot) {
   r.stageTimes = slot.commands->timings();
   for (auto& [name, img] : slot.host) r.outputs[name] = std::move(img);
   slot.host.clear();
+  for (const auto& name : options_.deviceOutputs) r.deviceOutputs[name] = slot.ports.at(name);
   if (r.frame >= static_cast<std::uint64_t>(options_.warmupFrames)) {
     latencyMs_.push_back(r.latencyMs);
-    for (std::size_t i = 0; i < r.stageTimes.size() && i < stageMs_.size(); ++i) {
-      stageMs_[i].push_back(r.stageTimes[i].ms);
+    const std::size_t first = slot.converted ? 1 : 0;  // convert is not one of stages_
+    for (std::size_t i = 0; i + first < r.stageTimes.size() && i < stageMs_.size(); ++i) {
+      stageMs_[i].push_back(r.stageTimes[i + first].ms);
     }
   }
   done_[r.frame] = std::move(r);

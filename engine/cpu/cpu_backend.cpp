@@ -129,6 +129,10 @@ class CpuBackend final : public Backend {
   std::unique_ptr<CommandList> createCommandList() override { return std::make_unique<CpuCommandList>(); }
   void compile(const std::string&, const std::string&, std::array<std::uint32_t, 2>) override {}
   std::vector<std::string> programEntries() const override { return {}; }
+  // Host memory is one address space: every cpu backend can use every cpu buffer.
+  bool owns(const Buffer& buffer) const override {
+    return dynamic_cast<CpuBuffer*>(buffer.impl()) != nullptr;
+  }
 
  private:
   DeviceInfo info_;

@@ -40,11 +40,25 @@ class ClBackend final : public Backend {
     return out;
   }
 
+  bool owns(const Buffer& buffer) const override {
+    const auto* cl = dynamic_cast<const ClBuffer*>(buffer.impl());
+    return cl != nullptr && cl->context == device_->context.get();
+  }
+
+  cl_context context() const { return device_->context.get(); }
+
  private:
   std::shared_ptr<DeviceContext> device_;
 };
 
 }  // namespace
+
+cl_context contextOf(Backend& backend) {
+  const auto* cl = dynamic_cast<const ClBackend*>(&backend);
+  require(cl != nullptr, ErrorCode::InvalidArgument, "opencl: wrapBuffer",
+          std::string("the backend is ") + toString(backend.kind()) + ", not opencl");
+  return cl->context();
+}
 
 std::unique_ptr<Backend> makeBackend(std::shared_ptr<DeviceContext> device) {
   return std::make_unique<ClBackend>(std::move(device));

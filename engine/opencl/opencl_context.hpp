@@ -43,5 +43,7 @@ namespace strand::opencl {
 
 // The Backend over a device context (opencl_backend.cpp).
 std::unique_ptr<Backend> makeBackend(std::shared_ptr<DeviceContext> device);
+// The cl_context of an OpenCL Backend; InvalidArgument for another backend.
+cl_context contextOf(Backend& backend);
 
 }  // namespace strand::opencl

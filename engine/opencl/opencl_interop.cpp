@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "opencl/opencl_buffer.hpp"
 #include "opencl/opencl_check.hpp"
 #include "opencl/opencl_context.hpp"
 #include "opencl/opencl_device.hpp"
@@ -58,6 +59,38 @@ std::unique_ptr<Backend> wrap(const NativeHandles& handles) {
   check(DeviceRef::retain(handles.device, ownDevice), "clRetainDevice");
   return makeBackend(std::make_shared<DeviceContext>(std::move(info), platform, std::move(ownDevice),
                                                      std::move(ownContext), std::move(ownQueue)));
+}
+
+Buffer wrapBuffer(Backend& backend, cl_mem mem) {
+  const char* what = "opencl: wrapBuffer";
+  const cl_context context = contextOf(backend);
+  require(mem != nullptr, ErrorCode::InvalidArgument, what, "cl_mem is null");
+  cl_mem_object_type type = 0;
+  check(clGetMemObjectInfo(mem, CL_MEM_TYPE, sizeof(type), &type, nullptr), "clGetMemObjectInfo",
+        "CL_MEM_TYPE");
+  require(type == CL_MEM_OBJECT_BUFFER, ErrorCode::InvalidArgument, what, "cl_mem is an image, not a buffer");
+  cl_context owner = nullptr;
+  check(clGetMemObjectInfo(mem, CL_MEM_CONTEXT, sizeof(owner), &owner, nullptr), "clGetMemObjectInfo",
+        "CL_MEM_CONTEXT");
+  require(owner == context, ErrorCode::InvalidArgument, what,
+          "cl_mem belongs to another cl_context than the backend's");
+  std::size_t size = 0;
+  check(clGetMemObjectInfo(mem, CL_MEM_SIZE, sizeof(size), &size, nullptr), "clGetMemObjectInfo",
+        "CL_MEM_SIZE");
+  auto impl = std::make_shared<ClBuffer>();
+  check(Mem::retain(mem, impl->mem), "clRetainMemObject");
+  impl->bytes = size;
+  impl->context = context;
+  impl->allocatedBytes = size;
+  return Buffer(std::move(impl));
+}
+
+cl_mem nativeMem(const Buffer& buffer) {
+  require(static_cast<bool>(buffer), ErrorCode::InvalidArgument, "opencl: nativeMem", "empty Buffer");
+  const auto* cl = dynamic_cast<const ClBuffer*>(buffer.impl());
+  require(cl != nullptr, ErrorCode::InvalidArgument, "opencl: nativeMem",
+          "buffer was not created by an OpenCL backend");
+  return cl->mem.get();
 }
 
 }  // namespace strand::opencl

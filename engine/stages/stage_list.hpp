@@ -11,4 +11,5 @@
   X(remap)                       \
   X(project)                     \
   X(deproject)                   \
-  X(reproject)
+  X(reproject)                   \
+  X(convert)

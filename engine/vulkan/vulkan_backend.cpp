@@ -34,6 +34,11 @@ std::vector<std::string> VulkanBackend::programEntries() const {
   return names;
 }
 
+bool VulkanBackend::owns(const Buffer& buffer) const {
+  const auto* b = dynamic_cast<const DeviceBuffer*>(buffer.impl());
+  return b != nullptr && b->context() == context_.get();
+}
+
 std::vector<DeviceInfo> enumerate(std::string* why) {
   auto fail = [why](const std::string& reason) {
     if (why != nullptr) *why = reason;

@@ -23,6 +23,8 @@ class VulkanBackend final : public Backend {
   void compile(const std::string& program, const std::string& entry,
                std::array<std::uint32_t, 2> local) override;
   std::vector<std::string> programEntries() const override;
+  bool owns(const Buffer& buffer) const override;
+  const std::shared_ptr<DeviceContext>& context() const { return context_; }
 
  private:
   std::shared_ptr<DeviceContext> context_;

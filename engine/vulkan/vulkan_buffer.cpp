@@ -62,6 +62,13 @@ DeviceBuffer::DeviceBuffer(std::shared_ptr<DeviceContext> context, std::size_t s
   bytes = size;
 }
 
+DeviceBuffer::DeviceBuffer(std::shared_ptr<DeviceContext> context, VkBuffer borrowed, std::size_t size)
+    : context_(std::move(context)), borrowed_(borrowed) {
+  require(borrowed != VK_NULL_HANDLE, ErrorCode::InvalidArgument, "vulkan: wrapBuffer", "VkBuffer is null");
+  require(size > 0, ErrorCode::InvalidArgument, "vulkan: wrapBuffer", "buffer size must be > 0");
+  bytes = size;
+}
+
 HostBuffer::HostBuffer(std::shared_ptr<DeviceContext> context, std::size_t bytes)
     : context_(std::move(context)), bytes_(bytes) {
   require(bytes > 0, ErrorCode::Internal, "vulkan: staging buffer", "staging size must be > 0");

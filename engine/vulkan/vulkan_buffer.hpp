@@ -15,19 +15,23 @@ namespace strand::vulkan {
 
 // Device-local buffer with usage STORAGE | TRANSFER_SRC | TRANSFER_DST. The
 // VkBuffer is rounded up to a multiple of 4 bytes so fill() covers every
-// byte; Impl::bytes stays the size asked for.
+// byte; Impl::bytes stays the size asked for. A borrowed buffer
+// (vulkan::wrapBuffer) holds the caller's VkBuffer and frees nothing.
 class DeviceBuffer final : public Buffer::Impl {
  public:
   // Throws InvalidArgument for bytes == 0, DeviceFailure when allocation fails.
   DeviceBuffer(std::shared_ptr<DeviceContext> context, std::size_t size);
+  // The caller's buffer of `size` bytes; it must outlive every copy.
+  DeviceBuffer(std::shared_ptr<DeviceContext> context, VkBuffer borrowed, std::size_t size);
 
-  VkBuffer handle() const noexcept { return buffer_.get(); }
+  VkBuffer handle() const noexcept { return borrowed_ != VK_NULL_HANDLE ? borrowed_ : buffer_.get(); }
   const DeviceContext* context() const noexcept { return context_.get(); }
 
  private:
   std::shared_ptr<DeviceContext> context_;  // declared first: destroyed last
   MemoryHandle memory_;
   BufferHandle buffer_;
+  VkBuffer borrowed_ = VK_NULL_HANDLE;
 };
 
 // Host-visible staging buffer (TRANSFER_SRC | TRANSFER_DST), mapped for its

@@ -55,6 +55,8 @@ class Buffer {
   std::size_t bytes() const noexcept { return impl_ ? impl_->bytes : 0; }
   Impl* impl() const noexcept { return impl_.get(); }
   explicit operator bool() const noexcept { return static_cast<bool>(impl_); }
+  // How many Buffer copies share the allocation (0 for an empty Buffer).
+  long useCount() const noexcept { return impl_.use_count(); }
 
  private:
   std::shared_ptr<Impl> impl_;
@@ -131,6 +133,9 @@ class Backend {
                        std::array<std::uint32_t, 2> local) = 0;
   // Names of every embedded program entry, "program/entry" (empty on CPU).
   virtual std::vector<std::string> programEntries() const = 0;
+  // Whether command lists of this backend can use `buffer` (made by it, or
+  // wrapped from its native device); false for another backend's buffer.
+  virtual bool owns(const Buffer& buffer) const = 0;
 };
 
 }  // namespace strand

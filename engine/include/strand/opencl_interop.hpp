@@ -36,4 +36,15 @@ struct NativeHandles {
 // of `context`; the Backend enqueues only on `queue`.
 std::unique_ptr<Backend> wrap(const NativeHandles& handles);
 
+// Device buffers without a copy. wrapBuffer() hands the caller's cl_mem
+// buffer (of `backend`'s cl_context) to the engine as a strand::Buffer of its
+// CL_MEM_SIZE bytes; the Buffer holds its own reference (clRetainMemObject,
+// released when the last copy goes), so the caller may release its own at
+// any time. nativeMem() gives the cl_mem behind any OpenCL Buffer, without a
+// new reference: it is valid while a copy of the Buffer is held. Both throw
+// InvalidArgument for a backend or buffer of another API, a null or image
+// cl_mem, or one of another cl_context.
+Buffer wrapBuffer(Backend& backend, cl_mem mem);
+cl_mem nativeMem(const Buffer& buffer);
+
 }  // namespace strand::opencl

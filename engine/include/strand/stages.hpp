@@ -3,6 +3,7 @@
 // them all (stage_registry.hpp).
 #pragma once
 
+#include "strand/convert.hpp"
 #include "strand/directional_blur.hpp"
 #include "strand/frangi.hpp"
 #include "strand/optical_flow.hpp"

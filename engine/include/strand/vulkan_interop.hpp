@@ -43,4 +43,15 @@ struct NativeHandles {
 // BackendUnavailable for a device below Vulkan 1.1.
 std::unique_ptr<Backend> wrap(const NativeHandles& handles);
 
+// Device buffers without a copy. wrapBuffer() hands the caller's VkBuffer
+// (of `backend`'s VkDevice, created with STORAGE_BUFFER usage, and
+// TRANSFER_SRC / TRANSFER_DST where it is read back or filled) to the engine
+// as a strand::Buffer of `bytes` bytes; Strand never frees it, so it must
+// outlive every copy of the Buffer. nativeBuffer() gives the VkBuffer behind
+// any Vulkan Buffer (the engine's own ones too: they stay valid while a copy
+// of the Buffer is held). Both throw InvalidArgument for a buffer or backend
+// of another API, a null handle or bytes == 0.
+Buffer wrapBuffer(Backend& backend, VkBuffer buffer, VkDeviceSize bytes);
+VkBuffer nativeBuffer(const Buffer& buffer);
+
 }  // namespace strand::vulkan
