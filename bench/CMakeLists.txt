@@ -50,3 +50,10 @@ set_target_properties(strand_gpu_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_executable(strand_needle_filter_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_filter_bench.cpp)
 target_link_libraries(strand_needle_filter_bench PRIVATE strand_tracking benchmark::benchmark strand_warnings)
 set_target_properties(strand_needle_filter_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_embed_bench: Pipeline frames/s and latency per way a frame enters it
+# (Image, 8-bit grey / BGRx views converted on the device, device buffers;
+# docs/embedding.md). Engine-only, like strand_gpu_bench.
+add_executable(strand_embed_bench ${CMAKE_CURRENT_SOURCE_DIR}/embed_bench.cpp)
+target_link_libraries(strand_embed_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json strand_warnings)
+set_target_properties(strand_embed_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
