@@ -1,10 +1,13 @@
 // strand_embed_bench: what the way a frame enters a Pipeline costs. The same
 // 640x480 frames go through one Frangi pipeline (sigma 2, "vesselness" read
 // back, two frames in flight) as a float Image, as an 8-bit grey ImageView,
-// as an 8-bit BGRx ImageView (both converted on the device), as a float grey
+// as an 8-bit BGRx ImageView (both converted on the device), as that BGRx
+// view converted on the host by toGreyImage() and submitted as an Image (the
+// path submit(ImageView) took before the convert stage), as a float grey
 // frame already in a device Buffer, and as BGRx rows already in a device
-// Buffer. Prints JSON: frames/s over the timed frames and the median / p90
-// submit-to-result latency, per backend. Engine-only, like strand_gpu_bench.
+// Buffer. Prints JSON per backend and mode: frames/s over the timed frames,
+// the median / p90 submit-to-result latency and the convert stage's device
+// time, each the median over --rounds rounds that alternate the modes. Engine-only, like strand_gpu_bench.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -100,6 +103,9 @@ Json runMode(strand::Backend& backend, const std::string& mode, const std::vecto
     if (mode == "view_u8_bgrx")
       return p.submit(
           strand::ImageView{f.bgrx.data(), w, h, strand::PixelType::U8, strand::PixelLayout::BGRA, 0});
+    if (mode == "host_convert_u8_bgrx")  // what submit(ImageView) did before the convert stage
+      return p.submit(strand::toGreyImage(
+          strand::ImageView{f.bgrx.data(), w, h, strand::PixelType::U8, strand::PixelLayout::BGRA, 0}));
     if (mode == "device_f32_grey") return p.submit(strand::DeviceImage{device.grey[k], w, h, 1});
     return p.submit(
         strand::DeviceFrameView{device.bgrx[k], w, h, strand::PixelType::U8, strand::PixelLayout::BGRA, 0});
@@ -147,12 +153,14 @@ Json runMode(strand::Backend& backend, const std::string& mode, const std::vecto
 int main(int argc, char** argv) {
   CLI::App app{"strand_embed_bench: Pipeline frames/s and latency per way of submitting a frame (JSON)"};
   std::vector<std::string> backends{"cpu", "vulkan", "opencl"};
-  int width = 640, height = 480, count = 30, warmup = 3;
+  int width = 640, height = 480, count = 30, warmup = 3, rounds = 5;
   app.add_option("--backend", backends, "backends to run (absent ones are reported and skipped)");
   app.add_option("--width", width, "frame width")->check(CLI::PositiveNumber);
   app.add_option("--height", height, "frame height")->check(CLI::PositiveNumber);
   app.add_option("--frames", count, "timed frames per mode")->check(CLI::PositiveNumber);
   app.add_option("--warmup", warmup, "untimed frames first")->check(CLI::NonNegativeNumber);
+  app.add_option("--rounds", rounds, "rounds over all modes; medians are reported")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Frame> frames;
@@ -174,8 +182,31 @@ int main(int argc, char** argv) {
         device.grey.push_back(uploaded(*backend, f.grey.data(), f.grey.bytes()));
         device.bgrx.push_back(uploaded(*backend, f.bgrx.data(), f.bgrx.size()));
       }
-      for (const char* mode : {"image", "view_u8_grey", "view_u8_bgrx", "device_f32_grey", "device_u8_bgrx"})
-        b["modes"].push_back(runMode(*backend, mode, frames, device, width, height, count, warmup));
+      // Rounds alternate the modes, so drift in the machine's load spreads
+      // over all of them; each number is the median over the rounds.
+      const std::vector<std::string> modes{"image",           "view_u8_grey",
+                                           "view_u8_bgrx",    "host_convert_u8_bgrx",
+                                           "device_f32_grey", "device_u8_bgrx"};
+      std::vector<std::vector<Json>> runs(modes.size());
+      for (int round = 0; round < rounds; ++round) {
+        for (std::size_t m = 0; m < modes.size(); ++m)
+          runs[m].push_back(runMode(*backend, modes[m], frames, device, width, height, count, warmup));
+      }
+      for (std::size_t m = 0; m < modes.size(); ++m) {
+        Json j;
+        j["mode"] = modes[m];
+        j["frames"] = count;
+        j["rounds"] = rounds;
+        for (const char* key : {"fps", "latency_median_ms", "latency_p90_ms", "convert_device_median_ms"}) {
+          std::vector<double> v;
+          for (const Json& r : runs[m])
+            if (r.contains(key)) v.push_back(r[key].get<double>());
+          if (v.empty()) continue;
+          std::sort(v.begin(), v.end());
+          j[key] = v[v.size() / 2];
+        }
+        b["modes"].push_back(j);
+      }
     } catch (const strand::Error& e) {
       b["skipped"] = e.what();
     }

@@ -1,6 +1,8 @@
 // A pipeline of stages over frames of one size. Each frame slot owns its
 // device images, so with framesInFlight >= 2 frame t+1 computes while the
 // caller consumes frame t. Only the ports the caller names are read back.
+// A Pipeline is used by one thread at a time; several pipelines on several
+// threads may share one Backend (docs/embedding.md, "Threading").
 #pragma once
 
 #include <cstdint>
