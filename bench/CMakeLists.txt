@@ -99,3 +99,10 @@ add_executable(strand_needle_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_flow_
 target_link_libraries(strand_needle_flow_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
                                                        strand_warnings)
 set_target_properties(strand_needle_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_embed_bench: Pipeline frames/s and latency per way a frame enters it
+# (Image, 8-bit grey / BGRx views converted on the device, device buffers;
+# docs/embedding.md). Engine-only, like strand_gpu_bench.
+add_executable(strand_embed_bench ${CMAKE_CURRENT_SOURCE_DIR}/embed_bench.cpp)
+target_link_libraries(strand_embed_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json strand_warnings)
+set_target_properties(strand_embed_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
