@@ -567,9 +567,11 @@ static void testFlowPipeline(void) {
 }
 
 /* The last error is per thread: a failure on one thread leaves another's
- * message alone. And pipelines on different devices run on different
- * threads at once, each giving the single-thread result. */
+ * message alone. And pipelines on their own devices, or on one shared
+ * device, run on different threads at once, each giving the single-thread
+ * result. */
 typedef struct ThreadRun {
+  strand_device* shared; /* a device all threads use, or NULL for one each */
   const float* expected; /* the single-thread cpu V */
   int ok;                /* 1 when every frame matched */
   char error[256];       /* this thread's last error after a bad call */
@@ -587,7 +589,10 @@ static void* runOnThread(void* arg) {
   bad.beta = -2.0f;
   if (strand_stage_create_frangi(&bad, &stage) == STRAND_OK) return NULL;
   snprintf(run->error, sizeof run->error, "%s", strand_last_error());
-  if (strand_device_create(STRAND_BACKEND_CPU, 0, &device) != STRAND_OK) return NULL;
+  if (run->shared)
+    device = run->shared;
+  else if (strand_device_create(STRAND_BACKEND_CPU, 0, &device) != STRAND_OK)
+    return NULL;
   strand_pipeline_options options = strand_pipeline_options_default();
   options.width = W;
   options.height = H;
@@ -609,7 +614,7 @@ static void* runOnThread(void* arg) {
     strand_frame_result_destroy(result);
   }
   strand_pipeline_destroy(pipeline);
-  strand_device_destroy(device);
+  if (!run->shared) strand_device_destroy(device);
   run->ok = ok;
   return NULL;
 }
@@ -625,18 +630,24 @@ static void testThreads(void) {
   char mine[256];
   snprintf(mine, sizeof mine, "%s", strand_last_error());
 
-  ThreadRun runs[2];
-  pthread_t threads[2];
-  for (int i = 0; i < 2; ++i) {
-    memset(&runs[i], 0, sizeof runs[i]);
-    runs[i].expected = expected;
-    CHECK(pthread_create(&threads[i], NULL, runOnThread, &runs[i]) == 0);
+  strand_device* shared = NULL;
+  CHECK_STATUS(strand_device_create(STRAND_BACKEND_CPU, 0, &shared), STRAND_OK);
+  for (int round = 0; round < 2; ++round) {
+    ThreadRun runs[2];
+    pthread_t threads[2];
+    for (int i = 0; i < 2; ++i) {
+      memset(&runs[i], 0, sizeof runs[i]);
+      runs[i].expected = expected;
+      runs[i].shared = round == 1 ? shared : NULL;
+      CHECK(pthread_create(&threads[i], NULL, runOnThread, &runs[i]) == 0);
+    }
+    for (int i = 0; i < 2; ++i) {
+      CHECK(pthread_join(threads[i], NULL) == 0);
+      CHECK(runs[i].ok == 1);
+      CHECK(strstr(runs[i].error, "beta") != NULL);
+    }
   }
-  for (int i = 0; i < 2; ++i) {
-    CHECK(pthread_join(threads[i], NULL) == 0);
-    CHECK(runs[i].ok == 1);
-    CHECK(strstr(runs[i].error, "beta") != NULL);
-  }
+  strand_device_destroy(shared);
   /* This thread's message is still its own. */
   CHECK(strcmp(strand_last_error(), mine) == 0);
   CHECK(strstr(mine, "sigma") != NULL);

@@ -16,11 +16,11 @@
  *   and a handle destroyed on one thread while another thread is inside a
  *   call on it.
  * - Threading: the C layer adds no rule of its own (its handle registry is
- *   locked, strand_last_error() is per thread); the engine's apply. A handle
- *   is used by one thread at a time. A device and the pipelines made on it
- *   are used from one thread at a time, unless the C++ threading model
- *   (docs/embedding.md) allows more; pipelines on different devices may run
- *   on different threads at once.
+ *   locked, strand_last_error() is per thread); the engine's apply
+ *   (docs/embedding.md, "Threading"). A device may be shared: pipelines
+ *   made on one device may each run on their own thread at once. A
+ *   pipeline, a stage and a frame result are each used by one thread at a
+ *   time (a pipeline may move between threads between calls).
  * - Strings the library returns (names, messages) are owned by the library;
  *   how long each stays valid is written on its function.
  */
