@@ -99,3 +99,10 @@ add_executable(strand_needle_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_flow_
 target_link_libraries(strand_needle_flow_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
                                                        strand_warnings)
 set_target_properties(strand_needle_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_thread_iteration_bench: time per frame of the thread tracker's
+# curve iteration, given the segmented images (docs/thread-tracking.md).
+add_executable(strand_thread_iteration_bench ${CMAKE_CURRENT_SOURCE_DIR}/thread_iteration_bench.cpp)
+target_link_libraries(strand_thread_iteration_bench PRIVATE strand_tracking strand_eval benchmark::benchmark
+                                                            strand_warnings)
+set_target_properties(strand_thread_iteration_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -56,7 +56,8 @@ double RidgeField::magnitude(const Eigen::Vector2d& px) const {
   auto mag = [&](int x, int y) {
     x = std::min(x, width() - 1);
     y = std::min(y, height() - 1);
-    return std::hypot(static_cast<double>(image_->at(x, y, 0)), static_cast<double>(image_->at(x, y, 1)));
+    const double a = image_->at(x, y, 0), b = image_->at(x, y, 1);
+    return std::sqrt(a * a + b * b);
   };
   return (1 - fx) * (1 - fy) * mag(x0, y0) + fx * (1 - fy) * mag(x0 + 1, y0) +
          (1 - fx) * fy * mag(x0, y0 + 1) + fx * fy * mag(x0 + 1, y0 + 1);
@@ -66,8 +67,10 @@ double RidgeField::meanMagnitude() const {
   double sum = 0.0;
   const float* d = image_->data();
   const std::size_t n = image_->pixelCount();
-  for (std::size_t i = 0; i < n; ++i)
-    sum += std::hypot(static_cast<double>(d[2 * i]), static_cast<double>(d[2 * i + 1]));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = d[2 * i], b = d[2 * i + 1];
+    sum += std::sqrt(a * a + b * b);
+  }
   return sum / static_cast<double>(n);
 }
 

@@ -183,6 +183,7 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
   // halved; at 1/64 of the gains no descent is left to find.
   double scale = 1.0;
   constexpr double kMinScale = 1.0 / 64.0;
+  constexpr int kAdaptEvery = 5;
   while (result.iterations < o.maxIterations) {
     ++result.iterations;
     ForceOptions forces = o.forces;
@@ -258,12 +259,6 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
     }
     const double move = dC.rowwise().norm().maxCoeff();
     ThreadCurve candidate(Eigen::Matrix3Xd(curve.controlPoints() + dC.transpose()), curve.knots());
-    bool changed = false;
-    if (o.adaptControlPoints) {
-      const int before = candidate.controlCount();
-      candidate = adaptControlPoints(candidate, o);
-      changed = candidate.controlCount() != before;
-    }
     const double candidateEnergy =
         totalEnergy(candidate, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
     if (o.backtracking && candidateEnergy > energy) {
@@ -278,10 +273,17 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
     energy = candidateEnergy;
     scale = std::min(1.0, 2.0 * scale);
     result.lastMoveMm = move;
-    if (move < o.toleranceMm && !changed) {
+    if (move < o.toleranceMm) {
       result.converged = true;
       break;
     }
+    // Control point post-processing every few accepted steps (the knot
+    // removal's deviation check is the costly part), and once at the end.
+    if (o.adaptControlPoints && result.iterations % kAdaptEvery == 0) curve = adaptControlPoints(curve, o);
+  }
+  if (o.adaptControlPoints) {
+    curve = adaptControlPoints(curve, o);
+    energy = totalEnergy(curve, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
   }
   result.energy = energy;
   result.curve = curve;

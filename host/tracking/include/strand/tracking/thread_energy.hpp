@@ -52,11 +52,11 @@ class RidgeField {
 double pointEnergy(const RidgeField& field, const Eigen::Vector2d& p, const Eigen::Vector2d& t);
 
 struct ForceOptions {
-  double gain = 0.5;  // g_p of Eq. 3.6 (on the Newton step)
+  double gain = 0.5;            // g_p of Eq. 3.6 (on the Newton step)
   double gradientStepPx = 0.5;  // central-difference step of the gradient
   double searchPx = 4.0;        // half-length of the normal search and the residual's
   double maxStepPx = 2.0;       // a force moves a point at most this far per iteration
-  double endGain = 0.5;  // g_p,end of Eq. 3.9
+  double endGain = 0.5;         // g_p,end of Eq. 3.9
   void validate() const;
 };
 
