@@ -170,6 +170,28 @@ TEST(ThreadIteration, PatternFromAPerturbedCurve) {
   EXPECT_LT(r.iterations, ThreadIterationOptions{}.maxIterations);
 }
 
+TEST(ThreadIteration, PatternAtTheTilts) {
+  // Table 3.2's tilts, from the same kind of perturbed start.
+  for (eval::ThreadCase c : {eval::ThreadCase::PatternPlus15X, eval::ThreadCase::PatternMinus15X,
+                             eval::ThreadCase::PatternPlus15Y, eval::ThreadCase::PatternMinus15Y}) {
+    const eval::ThreadScene scene(c, sceneOptions());
+    const Fields f = segmentPair(scene.render(0));
+    const ThreadCurve truth = scene.threads(0).at(0);
+    const ThreadCurve start = perturbed(truth, 1.2);
+    const ThreadIterationResult r = iterate(start, f.left, f.right, scene.rig());
+    const Distance before = distanceToTruth(start, truth), after = distanceToTruth(r.curve, truth);
+    const double lengthError = std::abs(r.curve.length() - truth.length()) / truth.length();
+    std::printf("%s 320x240: RMS %.3f -> %.3f mm, max %.3f -> %.3f mm, length error %.2f %%, %d iterations\n",
+                eval::toString(c), before.rms, after.rms, before.max, after.max, 100 * lengthError,
+                r.iterations);
+    // Measured: RMS 0.38-0.40 mm, max 0.75-1.24 mm, length 0.07-0.51 %.
+    EXPECT_LT(after.rms, 0.5 * before.rms) << eval::toString(c);
+    EXPECT_LT(after.rms, 0.5) << eval::toString(c);
+    EXPECT_LT(after.max, 1.5) << eval::toString(c);
+    EXPECT_LT(lengthError, 0.01) << eval::toString(c);
+  }
+}
+
 TEST(ThreadIteration, StoppingRuleStops) {
   const eval::ThreadScene scene(eval::ThreadCase::Pattern, sceneOptions());
   const Fields f = segmentPair(scene.render(0));
