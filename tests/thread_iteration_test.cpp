@@ -272,12 +272,14 @@ TEST(ThreadIteration, FollowsThePulledThreadsLength) {
     const Distance d = distanceToTruth(curve, truth);
     std::printf(
         "pulled frame %d: length %.2f mm (truth %.2f, %+.2f %%), RMS %.3f max %.3f mm, %d iterations, %d "
-        "control points\n",
-        frame, curve.length(), truth.length(), 100 * error, d.rms, d.max, r.iterations, curve.controlCount());
+        "control points, residual %.2f / %.2f px\n",
+        frame, curve.length(), truth.length(), 100 * error, d.rms, d.max, r.iterations, curve.controlCount(),
+        r.views[0].rmsPx, r.views[1].rmsPx);
     worst = std::max(worst, std::abs(error));
   }
   // Measured: within 1.4 % on every frame (the target is 2 %); the
-  // shape drifts, RMS 0.13 mm at frame 3 to 1.0 mm at frame 30 (max 1.7).
+  // shape drifts, RMS 0.13 mm at frame 3 to 1.07 mm at frame 30 (max 1.8)
+  // while the image residual stays 0.13-0.15 px: the drift is in depth.
   EXPECT_LT(worst, 0.02);
   EXPECT_LT(distanceToTruth(curve, scene.threads(30).at(0)).rms, 1.5);
 }
