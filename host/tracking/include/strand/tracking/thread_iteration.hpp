@@ -76,7 +76,7 @@ struct ViewResidual {
 struct ThreadIterationResult {
   ThreadCurve curve;
   int iterations = 0;
-  bool converged = false;   // the tolerance was met before maxIterations
+  bool converged = false;   // stopped by the tolerance or the backtracking floor, not maxIterations
   double lastMoveMm = 0.0;  // the largest control point move of the last iteration
   // The energy descended (Eq. 3.5 per unit of curve, both views, plus Eq.
   // 3.8 at the ends when they move), of the starting and the final curve.
