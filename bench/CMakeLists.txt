@@ -106,3 +106,10 @@ set_target_properties(strand_needle_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTO
 add_executable(strand_embed_bench ${CMAKE_CURRENT_SOURCE_DIR}/embed_bench.cpp)
 target_link_libraries(strand_embed_bench PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json strand_warnings)
 set_target_properties(strand_embed_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_thread_iteration_bench: time per frame of the thread tracker's
+# curve iteration, given the segmented images (docs/thread-tracking.md).
+add_executable(strand_thread_iteration_bench ${CMAKE_CURRENT_SOURCE_DIR}/thread_iteration_bench.cpp)
+target_link_libraries(strand_thread_iteration_bench PRIVATE strand_tracking strand_eval benchmark::benchmark
+                                                            strand_warnings)
+set_target_properties(strand_thread_iteration_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
