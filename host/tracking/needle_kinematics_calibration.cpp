@@ -11,7 +11,6 @@ namespace strand::tracking::needle {
 namespace {
 
 using ParamVector = Eigen::Matrix<double, KinematicParams::kCount, 1>;
-constexpr int kFixedScale = 4;  // x_scale: the gauge (see the header)
 
 double median(std::vector<double> v) {
   const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
@@ -49,6 +48,10 @@ void CalibrationOptions::validate() const {
           "calibration.outlierSigmas", "must be > 0");
   require(reweightings >= 1, ErrorCode::InvalidArgument, "calibration.reweightings", "must be >= 1");
   require(iterations >= 1, ErrorCode::InvalidArgument, "calibration.iterations", "must be >= 1");
+  require(std::find(free.begin(), free.end(), true) != free.end(), ErrorCode::InvalidArgument,
+          "calibration.free", "no parameter to fit");
+  require(!(free[0] && free[1] && free[4] && free[5]), ErrorCode::InvalidArgument, "calibration.free",
+          "p_l, l_off, x_scale and y_scale cannot all be fitted (the gauge: hold one scale)");
 }
 
 KinematicCalibration calibrateKinematics(const std::vector<CalibrationSample>& samples,
@@ -63,17 +66,17 @@ KinematicCalibration calibrateKinematics(const std::vector<CalibrationSample>& s
             ErrorCode::InvalidArgument, "kinematic calibration",
             "sample " + std::to_string(i) + " is not finite");
 
-  // The seven free parameters: all but x_scale.
+  // The free parameters (options.free; by default all but x_scale).
   const ParamVector start = initial.toVector();
   auto expand = [&](const Eigen::VectorXd& free) {
     ParamVector full = start;
     for (int i = 0, k = 0; i < KinematicParams::kCount; ++i)
-      if (i != kFixedScale) full[i] = free[k++];
+      if (options.free[static_cast<std::size_t>(i)]) full[i] = free[k++];
     return KinematicParams::fromVector(full);
   };
-  Eigen::VectorXd free(KinematicParams::kCount - 1);
+  Eigen::VectorXd free(std::count(options.free.begin(), options.free.end(), true));
   for (int i = 0, k = 0; i < KinematicParams::kCount; ++i)
-    if (i != kFixedScale) free[k++] = start[i];
+    if (options.free[static_cast<std::size_t>(i)]) free[k++] = start[i];
 
   std::vector<double> weights(samples.size(), 1.0);
   double sigma = 0.0;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "strand/tracking/needle/kinematics.hpp"
@@ -31,6 +32,13 @@ struct CalibrationOptions {
   double outlierSigmas = 3.0;  // residuals above this many robust sigmas are reported as outliers
   int reweightings = 30;
   int iterations = 20;  // Levenberg–Marquardt steps per reweighting
+  // Which parameters the fit moves, in the order of KinematicParams::names();
+  // the others keep their initial values. By default all but x_scale (the
+  // gauge). A short sweep of the actuators does not separate p_θ from θ_off
+  // or the scales from p_l: hold those at their design values there.
+  std::array<bool, KinematicParams::kCount> free{true, true, true, true, false, true, true, true};
+  // InvalidArgument naming the field; also for no free parameter and for
+  // p_l, l_off, x_scale and y_scale all free (the gauge is not fixed).
   void validate() const;
 };
 
