@@ -79,6 +79,12 @@ TEST_F(CalibrateNeedleCli, CalibratesASynthNeedleSequenceAndWritesTheYaml) {
   EXPECT_NE(text.out.find("frames: 40 read, 40 with kinematics"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("start from the nominal calibration"), std::string::npos) << text.out;
   EXPECT_EQ(nd::readKinematicParams(path("again.yml")).x_off, fitted.x_off);
+  // Without a nominal calibration the whole-image search finds tissue lines
+  // on this sequence: refused with the way out, nothing written.
+  expectBadInput("calibrate-needle --quiet --frames " + path("s/frames") + " --kinematics " +
+                     path("s/kinematics.csv") + " --fps 10 --out " + path("auto.yml"),
+                 "give --calibration");
+  EXPECT_FALSE(std::filesystem::exists(path("auto.yml")));
 }
 
 TEST_F(CalibrateNeedleCli, BadKinematicsCsvIsExitTwoWithOneLine) {

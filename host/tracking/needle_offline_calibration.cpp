@@ -156,9 +156,14 @@ void OfflineKinematicCalibrator::addFrame(int index, double t, const cv::Mat& gr
     if (nominal_) {
       reference = kinematicLine(*nominal_, *feedback, entryRow);
     } else {
-      // The whole image below the skin line, the tests opened up.
-      reference = lineFromSegment({0.0, entryRow}, {size_.width - 1.0, size_.height - 1.0});
-      hough.maxAngleDifferenceDeg = ransac.maxAngleDifferenceDeg = 89.0;
+      // The whole image below the skin line: a reference from the entry
+      // row's left end at 45 degrees through the far corner's row, the angle
+      // test opened to 5..85 degrees (a needle inserted from the left; tissue
+      // interfaces lie near 0) and the entry test off.
+      const double depth = size_.height - 1.0 - entryRow;
+      reference = lineFromSegment({0.0, entryRow}, {std::max(depth, size_.width - 1.0), entryRow + depth});
+      reference.angle = std::numbers::pi / 4;
+      hough.maxAngleDifferenceDeg = ransac.maxAngleDifferenceDeg = 40.0;
       hough.maxEntryDistance = ransac.maxEntryDistance = ransac.maxTipDistance =
           static_cast<double>(size_.width + size_.height);
     }

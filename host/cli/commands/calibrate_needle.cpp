@@ -191,6 +191,9 @@ static int runCalibrateNeedle(const CalibrateNeedleArgs& args) {
       "median %.2f px)\n",
       r.fit.rmsInlier, r.fit.inliers, r.fit.medianResidual, outliers, outliers == 1 ? "" : "s",
       r.fromNominal ? "the nominal calibration" : "the detections", r.initialRms, r.initialMedian);
+  std::string fitted;
+  for (const std::string& name : r.fitted) fitted += (fitted.empty() ? "" : ", ") + name;
+  std::printf("fitted: %s (the feedback angles span %.1f deg)\n", fitted.c_str(), r.angleSweepDeg);
   const nd::KinematicParams& p = r.fit.params;
   std::printf(
       "p_l %.4f  l_off %.3f  p_theta %.5f  theta_off %.4f  x_scale %.4f  y_scale %.5f  x_off %.3f  "

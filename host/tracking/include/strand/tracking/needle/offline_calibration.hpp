@@ -7,10 +7,12 @@
 // Search region: with a nominal calibration, each frame's detector searches
 // around the nominal kinematic line (the region, angle and entry tests of
 // the detector). Without one, the reference is the whole image below the
-// skin line (entry at the row's left end, tip at the bottom-right corner)
-// with the angle and entry tests opened up, and the fit starts from the
-// linear estimate of the centre of rotation, p_l and l_off from the
-// detected lines (initialParamsFromDetections).
+// skin line, from the row's left end at 45° with the angle test opened to
+// 5..85° (a needle inserted from the left; tissue interfaces lie near 0°)
+// and the entry test off, and the fit starts from the linear estimate of
+// the centre of rotation and p_l from the detected lines
+// (initialParamsFromDetections). On the generator's sequences that mode
+// picks tissue lines and is refused (p_l <= 0): give a nominal calibration.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -39,10 +41,10 @@ struct OfflineCalibrationOptions {
   CalibrationOptions fit;
   // With chooseFree, finish() picks fit.free from the data: every parameter
   // but x_scale when the used samples' feedback angles span at least
-  // minAngleSweepDeg; otherwise, with a nominal calibration, the four
-  // offsets l_off, theta_off, x_off and y_off (the mounting errors, as the
-  // online correction of Eq. 4.6 refits), and without one also p_l. A short
-  // sweep cannot tell p_θ from θ_off, nor the scales from p_l.
+  // minAngleSweepDeg; otherwise, with a nominal calibration, theta_off,
+  // x_off and y_off (the mounting errors), and without one also p_l. A
+  // short sweep cannot tell p_θ from θ_off, the scales from p_l, nor the
+  // centre of rotation along the needle from l_off (held at its start).
   bool chooseFree = true;
   double minAngleSweepDeg = 10.0;
   // With a nominal calibration, a detection is kept when the IoU of its box
