@@ -100,6 +100,33 @@ TEST(NeedleOfflineCalibration, HalvesTheNominalTipErrorWithRansac) {
   expectHalvesTheNominalTipError(scene, r, "ransac, nominal region");
 }
 
+TEST(NeedleKinematicCalibration, FreeParametersMoveAndTheOthersHold) {
+  const eval::NeedleScene scene(sceneOptions());
+  const KinematicParams truth = scene.trueParams();
+  std::vector<CalibrationSample> samples;
+  for (int f = 0; f < kFrames; f += 3) {
+    const ActuatorFeedback fb = scene.truth(f).feedback;
+    samples.push_back({fb, forwardKinematics(truth, fb)});
+  }
+  KinematicParams start = truth;
+  start.x_off += 6.0;
+  start.y_off -= 4.0;
+  start.p_theta = 1.0;  // wrong, and held
+  CalibrationOptions options;
+  options.free = {false, false, false, false, false, false, true, true};  // x_off, y_off
+  const KinematicCalibration fit = calibrateKinematics(samples, start, options);
+  EXPECT_EQ(fit.params.p_theta, 1.0);
+  EXPECT_EQ(fit.params.l_off, truth.l_off);
+  EXPECT_LT(std::abs(fit.params.x_off - truth.x_off), 6.0);
+  EXPECT_GT(fit.medianResidual, 0.1);  // p_theta held wrong: the tips cannot all fit
+  options.free = {true, true, false, false, true, true, false, false};
+  expectError([&] { (void)calibrateKinematics(samples, start, options); }, ErrorCode::InvalidArgument,
+              {"gauge"});
+  options.free = {};
+  expectError([&] { (void)calibrateKinematics(samples, start, options); }, ErrorCode::InvalidArgument,
+              {"no parameter"});
+}
+
 TEST(NeedleFeedbackInterpolation, IsLinearBetweenSamplesAndEmptyOutsideTheStream) {
   const std::vector<FeedbackSample> stream{
       {0.0, 0.01, {10.0, 30.0}}, {0.1, 0.11, {12.0, 31.0}}, {0.2, 0.21, {12.0, 33.0}}};
