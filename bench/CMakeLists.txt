@@ -99,3 +99,10 @@ add_executable(strand_needle_flow_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_flow_
 target_link_libraries(strand_needle_flow_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
                                                        strand_warnings)
 set_target_properties(strand_needle_flow_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_needle_tracker_bench: frames per second of the whole fused needle
+# tracker at 480x480 and each stage's share (docs/needle-tracking.md).
+add_executable(strand_needle_tracker_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_tracker_bench.cpp)
+target_link_libraries(strand_needle_tracker_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
+                                                          strand_warnings)
+set_target_properties(strand_needle_tracker_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -46,6 +46,7 @@ Command addSynthThread(CLI::App& strand);
 Command addSynthNeedle(CLI::App& strand);
 Command addEvalNeedle(CLI::App& strand);
 Command addValidate(CLI::App& strand);
+Command addTrackNeedle(CLI::App& strand);
 
 // The shared option groups: each is defined once and added to every command
 // that takes it. Where an option is a stage parameter, its help and default

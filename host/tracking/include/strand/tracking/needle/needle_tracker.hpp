@@ -1,0 +1,177 @@
+// The fused needle tracker of Chen §4.1.4, end to end: per frame, the
+// kinematic estimate from the actuator feedback at the frame's capture time,
+// the enabled image detectors (Hough, weighted RANSAC, tissue flow), each
+// detection turned into a filter measurement whose R is divided by its
+// confidence (IoU of its box with the kinematic box), and every measurement
+// delivered to the NeedleFilter at its arrival time, so that late and
+// out-of-order ones go through the filter's rewind. While Hough and flow
+// agree, the kinematic parameters are corrected online (Eq. 4.6).
+//
+// Time: kinematics rows arrive at their t_arrival; a frame's image
+// detections arrive detectionDelay (+ up to arrivalJitter) after its
+// capture. The fused estimate of a frame is the filter's state at its
+// capture time once everything captured by then has arrived, i.e. after the
+// arrivals up to t + reportLatency(): it does not depend on the arrival
+// order.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "strand/backend.hpp"
+#include "strand/tracking/needle/hough_detector.hpp"
+#include "strand/tracking/needle/kinematics.hpp"
+#include "strand/tracking/needle/kinematics_correction.hpp"
+#include "strand/tracking/needle/kinematics_io.hpp"
+#include "strand/tracking/needle/needle_filter.hpp"
+#include "strand/tracking/needle/needle_flow_detector.hpp"
+#include "strand/tracking/needle/weighted_ransac_detector.hpp"
+
+namespace strand::tracking::needle {
+
+// The filter's measurement sources, in the order the track lists them.
+enum class NeedleSource { Hough = 0, Ransac = 1, Flow = 2, Kinematics = 3 };
+inline constexpr int kNeedleSourceCount = 4;
+const char* toString(NeedleSource source);
+// "hough", "ransac", "flow", "kinematics"; InvalidArgument naming `what`
+// and the accepted names otherwise.
+NeedleSource needleSourceFromString(const std::string& name, const std::string& what);
+
+// A measurement covariance from standard deviations of the entry (px, both
+// axes), the angle (degrees) and the length (px).
+MeasurementCovariance measurementCovariance(double entrySdPx, double angleSdDeg, double lengthSdPx);
+
+// FilterOptions with speedNoise 400 px²/s³ (NeedleTrackerOptions::filter).
+FilterOptions trackerFilterOptions();
+
+struct NeedleTrackerOptions {
+  // Which estimators run and feed the filter (all by default).
+  bool hough = true, ransac = true, flow = true, kinematics = true;
+  bool onlineCorrection = true;  // needs hough and flow: they must agree (§4.1.4)
+  // The skin line (px) every line is cut at; nullopt: 0.12 x the frame height
+  // (synth-needle's skin line).
+  std::optional<double> entryRow;
+  double publishRate = 100.0;  // Hz, the filter's fixed-rate publication
+  // When a frame's image detections reach the filter after its capture (the
+  // processing time of a real system), plus a uniform jitter in
+  // [0, arrivalJitter) that also delays the kinematics rows, from `seed`:
+  // shuffles the arrival order within that window.
+  double detectionDelay = 0.05;  // s
+  double arrivalJitter = 0.0;    // s
+  std::uint32_t seed = 1;
+  // The feedback may start or end this long before or after a frame: the
+  // kinematics are held at the nearest row. Beyond it the streams do not
+  // overlap (InvalidArgument).
+  double maxHoldSeconds = 0.5;
+  double confidenceMargin = 10.0;  // px, the boxes' growth for the IoU
+  // Per-source measurement noise before the confidence (sd: entry px, angle
+  // degrees, length px). The kinematics arrive at 100 Hz, about seven times
+  // per frame, with an error that is a bias rather than noise, so each row
+  // counts for little.
+  MeasurementCovariance kinematicsR = measurementCovariance(8.0, 3.0, 8.0);
+  MeasurementCovariance houghR = measurementCovariance(2.0, 1.5, 2.0);
+  MeasurementCovariance ransacR = measurementCovariance(2.0, 1.5, 2.0);
+  MeasurementCovariance flowR = measurementCovariance(4.0, 6.0, 4.0);
+  HoughOptions houghOptions;
+  WeightedRansacOptions ransacOptions;
+  FlowDetectorParams flowParams;
+  // The filter's defaults, but a faster-changing speed: the insertion stops
+  // and restarts within a frame or two (the pauses), and a slow speed
+  // estimate keeps advancing the tip through them.
+  FilterOptions filter = trackerFilterOptions();
+  CorrectionOptions correction;
+  // Largest latency a frame waits for: detectionDelay + arrivalJitter, and
+  // the kinematics' own delays.
+  double reportLatency() const { return detectionDelay + arrivalJitter; }
+  // InvalidArgument naming the field.
+  void validate() const;
+};
+
+// One estimator's record at one frame.
+struct NeedleSourceRecord {
+  NeedleDetection detection;  // the kinematics' own line as an ok detection
+  double confidence = 0.0;    // IoU with the kinematic box (1 for the kinematics)
+  double ms = 0.0;
+};
+
+struct TrackedNeedleFrame {
+  int frame = 0;
+  double t = 0.0;   // capture time, s
+  bool ok = false;  // the filter holds an estimate
+  Estimate fused;   // at t
+  NeedleLine fusedLine;
+  std::map<NeedleSource, NeedleSourceRecord> sources;  // the enabled ones
+  KinematicParams params;                              // in use for this frame
+  std::map<std::string, double> ms;                    // per stage and "total"
+  std::vector<Estimate> published;                     // the fixed-rate samples since the last frame
+};
+
+struct NeedleTrackerSummary {
+  int frames = 0;
+  std::map<NeedleSource, int> okFrames;          // frames where the source found the needle
+  std::map<NeedleSource, std::size_t> rejected;  // gate rejections
+  std::size_t tooOld = 0;                        // measurements dropped as older than the history
+  std::size_t rewinds = 0;
+  std::size_t applied = 0;
+  std::size_t corrections = 0;  // refits of the kinematic parameters
+};
+
+class NeedleTracker {
+ public:
+  // `backend` runs the flow detector (required when options.flow; it must
+  // outlive the tracker). The feedback must be sorted by capture time
+  // (readFeedbackCsv guarantees it).
+  NeedleTracker(const KinematicParams& calibration, std::vector<FeedbackSample> feedback,
+                const NeedleTrackerOptions& options, Backend* backend);
+  ~NeedleTracker();
+  NeedleTracker(const NeedleTracker&) = delete;
+  NeedleTracker& operator=(const NeedleTracker&) = delete;
+
+  // One frame (CV_8UC1) captured at t (s, increasing). InvalidImage for a
+  // frame of another type or size than the first; InvalidArgument when t does
+  // not increase or lies outside the feedback by more than maxHoldSeconds.
+  TrackedNeedleFrame process(int frame, double t, const cv::Mat& grey);
+
+  // The actuator feedback at t, interpolated between the rows around it.
+  ActuatorFeedback feedbackAt(double t) const;
+  const KinematicParams& params() const;
+  const NeedleFilter& filter() const { return filter_; }
+  NeedleTrackerSummary summary() const;
+  const NeedleTrackerOptions& options() const { return options_; }
+  double entryRow() const { return entryRow_; }
+
+ private:
+  struct Pending {
+    double arrival = 0.0;
+    std::uint64_t order = 0;  // ties in arrival: the order they were made
+    Measurement m;
+  };
+  void enqueue(double arrival, const Measurement& m);
+  void deliverUntil(double t);
+
+  KinematicParams calibration_;
+  std::vector<FeedbackSample> feedback_;
+  NeedleTrackerOptions options_;
+  std::unique_ptr<FlowNeedleDetector> flow_;
+  std::unique_ptr<KinematicsCorrector> corrector_;
+  NeedleFilter filter_;
+  FilterPublisher publisher_;
+  std::mt19937 rng_;
+  std::vector<Pending> pending_;  // a heap on (arrival, order)
+  std::uint64_t made_ = 0;
+  std::size_t nextFeedback_ = 0;  // the first row not yet turned into a measurement
+  double entryRow_ = 0.0;
+  bool started_ = false;
+  double lastT_ = 0.0;
+  cv::Mat previous_;
+  std::vector<Eigen::Vector2d> previousShaft_;
+  NeedleTrackerSummary summary_;
+};
+
+}  // namespace strand::tracking::needle

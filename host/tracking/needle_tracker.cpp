@@ -1,0 +1,304 @@
+#include "strand/tracking/needle/needle_tracker.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "strand/error.hpp"
+#include "strand/tracking/needle/detection_region.hpp"
+
+namespace strand::tracking::needle {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+constexpr double kDegree = std::numbers::pi / 180.0;
+
+// The kinematic estimate as a detection record: always ok.
+NeedleDetection kinematicDetection(const NeedleLine& line) {
+  NeedleDetection d;
+  d.ok = true;
+  d.detector = "kinematics";
+  d.entry = line.entry;
+  d.tip = line.tip();
+  d.angle = line.angle;
+  d.box = boundingBox(line, 0.0);
+  d.shaft = {d.entry, d.tip};
+  return d;
+}
+
+// The engine's grey image in [0, 1] of an 8-bit frame (the flow detector's input).
+Image greyImage(const cv::Mat& grey) {
+  Image out(grey.cols, grey.rows, 1);
+  for (int y = 0; y < grey.rows; ++y) {
+    const std::uint8_t* src = grey.ptr<std::uint8_t>(y);
+    float* dst = out.row(y);
+    for (int x = 0; x < grey.cols; ++x) dst[x] = static_cast<float>(src[x]) / 255.0f;
+  }
+  return out;
+}
+
+void requireFinitePositive(double v, const char* field) {
+  require(std::isfinite(v) && v > 0, ErrorCode::InvalidArgument, field,
+          "must be finite and > 0, got " + std::to_string(v));
+}
+
+void requireFiniteNonNegative(double v, const char* field) {
+  require(std::isfinite(v) && v >= 0, ErrorCode::InvalidArgument, field,
+          "must be finite and >= 0, got " + std::to_string(v));
+}
+
+}  // namespace
+
+const char* toString(NeedleSource source) {
+  switch (source) {
+    case NeedleSource::Hough:
+      return "hough";
+    case NeedleSource::Ransac:
+      return "ransac";
+    case NeedleSource::Flow:
+      return "flow";
+    case NeedleSource::Kinematics:
+      return "kinematics";
+  }
+  return "?";
+}
+
+NeedleSource needleSourceFromString(const std::string& name, const std::string& what) {
+  for (int i = 0; i < kNeedleSourceCount; ++i) {
+    const auto s = static_cast<NeedleSource>(i);
+    if (name == toString(s)) return s;
+  }
+  throw Error(ErrorCode::InvalidArgument, what,
+              "unknown detector '" + name + "' (expected hough, ransac, flow or kinematics)");
+}
+
+MeasurementCovariance measurementCovariance(double entrySdPx, double angleSdDeg, double lengthSdPx) {
+  MeasurementCovariance R = MeasurementCovariance::Zero();
+  R(0, 0) = R(1, 1) = entrySdPx * entrySdPx;
+  R(2, 2) = (angleSdDeg * kDegree) * (angleSdDeg * kDegree);
+  R(3, 3) = lengthSdPx * lengthSdPx;
+  return R;
+}
+
+FilterOptions trackerFilterOptions() {
+  FilterOptions o;
+  o.speedNoise = 400.0;
+  return o;
+}
+
+void NeedleTrackerOptions::validate() const {
+  require(hough || ransac || flow || kinematics, ErrorCode::InvalidArgument, "detectors",
+          "at least one of hough, ransac, flow, kinematics must be enabled");
+  if (entryRow) requireFiniteNonNegative(*entryRow, "entryRow");
+  requireFinitePositive(publishRate, "publishRate");
+  requireFiniteNonNegative(detectionDelay, "detectionDelay");
+  requireFiniteNonNegative(arrivalJitter, "arrivalJitter");
+  requireFiniteNonNegative(maxHoldSeconds, "maxHoldSeconds");
+  requireFiniteNonNegative(confidenceMargin, "confidenceMargin");
+  require(reportLatency() < filter.historySeconds, ErrorCode::InvalidArgument, "detectionDelay",
+          "detectionDelay + arrivalJitter must stay below the filter's history (" +
+              std::to_string(filter.historySeconds) + " s)");
+  houghOptions.validate();
+  ransacOptions.validate();
+  if (flow) flowParams.validate();
+  filter.validate();
+  correction.validate();
+}
+
+NeedleTracker::NeedleTracker(const KinematicParams& calibration, std::vector<FeedbackSample> feedback,
+                             const NeedleTrackerOptions& options, Backend* backend)
+    : calibration_(calibration),
+      feedback_(std::move(feedback)),
+      options_(options),
+      filter_(options.filter),
+      publisher_(options.publishRate),
+      rng_(options.seed) {
+  options_.validate();
+  calibration_.validate();
+  require(!feedback_.empty(), ErrorCode::InvalidArgument, "kinematics", "no feedback rows");
+  for (std::size_t i = 1; i < feedback_.size(); ++i)
+    require(feedback_[i].tCapture > feedback_[i - 1].tCapture, ErrorCode::InvalidArgument, "kinematics",
+            "capture times not increasing at row " + std::to_string(i + 1));
+  if (options_.flow) {
+    require(backend != nullptr, ErrorCode::InvalidArgument, "flow", "the flow detector needs a backend");
+    flow_ = std::make_unique<FlowNeedleDetector>(*backend, options_.flowParams);
+  }
+  if (options_.onlineCorrection && options_.hough && options_.flow)
+    corrector_ = std::make_unique<KinematicsCorrector>(calibration_, options_.correction);
+}
+
+NeedleTracker::~NeedleTracker() = default;
+
+const KinematicParams& NeedleTracker::params() const {
+  return corrector_ ? corrector_->params() : calibration_;
+}
+
+ActuatorFeedback NeedleTracker::feedbackAt(double t) const {
+  const auto after = std::upper_bound(feedback_.begin(), feedback_.end(), t,
+                                      [](double v, const FeedbackSample& s) { return v < s.tCapture; });
+  if (after == feedback_.begin()) return feedback_.front().feedback;
+  if (after == feedback_.end()) return feedback_.back().feedback;
+  const FeedbackSample& a = *(after - 1);
+  const FeedbackSample& b = *after;
+  const double w = (t - a.tCapture) / (b.tCapture - a.tCapture);
+  return {a.feedback.length_mm + w * (b.feedback.length_mm - a.feedback.length_mm),
+          a.feedback.angle_deg + w * (b.feedback.angle_deg - a.feedback.angle_deg)};
+}
+
+void NeedleTracker::enqueue(double arrival, const Measurement& m) {
+  const auto later = [](const Pending& a, const Pending& b) {
+    return a.arrival != b.arrival ? a.arrival > b.arrival : a.order > b.order;
+  };
+  pending_.push_back({arrival, made_++, m});
+  std::push_heap(pending_.begin(), pending_.end(), later);
+}
+
+void NeedleTracker::deliverUntil(double t) {
+  const auto later = [](const Pending& a, const Pending& b) {
+    return a.arrival != b.arrival ? a.arrival > b.arrival : a.order > b.order;
+  };
+  while (!pending_.empty() && pending_.front().arrival <= t) {
+    std::pop_heap(pending_.begin(), pending_.end(), later);
+    filter_.add(pending_.back().m);
+    pending_.pop_back();
+  }
+}
+
+TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& grey) {
+  const auto tTotal = Clock::now();
+  requireDetectorFrames(grey, previous_, "track-needle");
+  require(std::isfinite(t), ErrorCode::InvalidArgument, "frame " + std::to_string(frame),
+          "capture time is not finite");
+  require(!started_ || t > lastT_, ErrorCode::InvalidArgument, "frame " + std::to_string(frame),
+          "capture time " + std::to_string(t) + " s does not increase (previous frame at " +
+              std::to_string(lastT_) + " s)");
+  const double k0 = feedback_.front().tCapture, k1 = feedback_.back().tCapture;
+  require(t >= k0 - options_.maxHoldSeconds && t <= k1 + options_.maxHoldSeconds, ErrorCode::InvalidArgument,
+          "kinematics",
+          "the feedback (t_capture " + std::to_string(k0) + ".." + std::to_string(k1) +
+              " s) does not overlap frame " + std::to_string(frame) + " at t = " + std::to_string(t) + " s");
+  if (!started_) entryRow_ = options_.entryRow.value_or(0.12 * grey.rows);
+
+  TrackedNeedleFrame out;
+  out.frame = frame;
+  out.t = t;
+  out.params = params();
+  std::uniform_real_distribution<double> jitter(0.0, options_.arrivalJitter);
+  const auto jitterOf = [&] { return options_.arrivalJitter > 0 ? jitter(rng_) : 0.0; };
+
+  // The kinematics at the frame, and every feedback row captured up to it as
+  // a measurement with the parameters in use now (made here, not on
+  // delivery, so that the arrival order cannot change them).
+  const auto tKin = Clock::now();
+  const NeedleLine kinematic = kinematicLine(out.params, feedbackAt(t), entryRow_);
+  if (!started_) {
+    // A broad prior from the first frame's kinematics, so that the arrival
+    // order does not pick which measurement initialises the filter.
+    State x = State::Zero();
+    x << kinematic.entry.x(), kinematic.entry.y(), kinematic.angle, kinematic.length, 0.0;
+    StateCovariance P = StateCovariance::Zero();
+    P.topLeftCorner<4, 4>() = measurementCovariance(30.0, 10.0, 30.0);
+    P(kSpeed, kSpeed) = options_.filter.initialSpeedVariance;
+    const double t0 = t - 1e-3;
+    filter_.initialize(t0, x, P);
+    while (nextFeedback_ < feedback_.size() && feedback_[nextFeedback_].tCapture < t0) ++nextFeedback_;
+  }
+  for (; nextFeedback_ < feedback_.size() && feedback_[nextFeedback_].tCapture <= t; ++nextFeedback_) {
+    if (!options_.kinematics) continue;
+    const FeedbackSample& s = feedback_[nextFeedback_];
+    const NeedleLine line = kinematicLine(out.params, s.feedback, entryRow_);
+    enqueue(s.tArrival + jitterOf(), measurementFromLine(static_cast<int>(NeedleSource::Kinematics),
+                                                         s.tCapture, line, options_.kinematicsR, 1.0));
+  }
+  const double kinMs = msSince(tKin);
+  if (options_.kinematics)
+    out.sources[NeedleSource::Kinematics] = {kinematicDetection(kinematic), 1.0, kinMs};
+  out.ms["kinematics"] = kinMs;
+
+  // The image detectors, each against the kinematic estimate.
+  const auto detect = [&](NeedleSource source, auto&& run) {
+    const auto t0 = Clock::now();
+    NeedleSourceRecord r;
+    r.detection = run();
+    r.ms = msSince(t0);
+    if (r.detection.ok)
+      r.confidence = detectionConfidence(r.detection.line(), kinematic, options_.confidenceMargin);
+    out.ms[toString(source)] = r.ms;
+    return r;
+  };
+  NeedleSourceRecord hough, ransac, flow;
+  if (options_.hough || options_.ransac)
+    hough = detect(NeedleSource::Hough,
+                   [&] { return detectNeedleHough(grey, previous_, kinematic, options_.houghOptions); });
+  if (options_.ransac) {
+    ransac = detect(NeedleSource::Ransac, [&] {
+      return detectNeedleWeightedRansac(grey, previous_, kinematic, previousShaft_, hough.detection,
+                                        options_.ransacOptions);
+    });
+    previousShaft_ = ransac.detection.ok ? ransac.detection.shaft : std::vector<Eigen::Vector2d>{};
+  }
+  if (options_.flow) {
+    flow = detect(NeedleSource::Flow, [&] {
+      if (previous_.empty()) return noDetection(FlowNeedleDetector::kName, "no previous frame");
+      return flow_->detect(greyImage(previous_), greyImage(grey), kinematic);
+    });
+  }
+  const auto sendImageDetection = [&](NeedleSource source, const NeedleSourceRecord& r,
+                                      const MeasurementCovariance& R) {
+    out.sources[source] = r;
+    if (!r.detection.ok) return;
+    enqueue(t + options_.detectionDelay + jitterOf(),
+            measurementFromLine(static_cast<int>(source), t, r.detection.line(), R, r.confidence));
+  };
+  if (options_.hough) sendImageDetection(NeedleSource::Hough, hough, options_.houghR);
+  if (options_.ransac) sendImageDetection(NeedleSource::Ransac, ransac, options_.ransacR);
+  if (options_.flow) sendImageDetection(NeedleSource::Flow, flow, options_.flowR);
+
+  // Online correction while Hough and flow agree; the next frame uses it.
+  const auto tCorr = Clock::now();
+  if (corrector_ && hough.detection.ok && flow.detection.ok)
+    corrector_->add({t, feedbackAt(t), hough.detection.line(), flow.detection.line()});
+  out.ms["correction"] = msSince(tCorr);
+
+  // Everything captured by t has arrived once reportLatency has passed.
+  const auto tFilter = Clock::now();
+  deliverUntil(t + options_.reportLatency());
+  out.published = publisher_.publishUntil(filter_, t);
+  out.ok = filter_.initialized() && t >= filter_.historyStart();
+  if (out.ok) {
+    out.fused = filter_.predict(t);
+    out.fusedLine = out.fused.line();
+  }
+  out.ms["filter"] = msSince(tFilter);
+
+  ++summary_.frames;
+  for (const auto& [source, r] : out.sources)
+    if (r.detection.ok) ++summary_.okFrames[source];
+  previous_ = grey.clone();
+  started_ = true;
+  lastT_ = t;
+  out.ms["total"] = msSince(tTotal);
+  return out;
+}
+
+NeedleTrackerSummary NeedleTracker::summary() const {
+  NeedleTrackerSummary s = summary_;
+  const FilterCounters c = filter_.counters();
+  s.tooOld = c.tooOld;
+  s.rewinds = c.rewinds;
+  s.applied = c.applied;
+  for (int i = 0; i < kNeedleSourceCount; ++i) {
+    const auto source = static_cast<NeedleSource>(i);
+    s.rejected[source] = filter_.rejected(i);
+    if (!s.okFrames.count(source)) s.okFrames[source] = 0;
+  }
+  s.corrections = corrector_ ? corrector_->history().size() : 0;
+  return s;
+}
+
+}  // namespace strand::tracking::needle
