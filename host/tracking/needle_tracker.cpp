@@ -77,11 +77,23 @@ NeedleSource needleSourceFromString(const std::string& name, const std::string& 
               "unknown detector '" + name + "' (expected hough, ransac, flow or kinematics)");
 }
 
-MeasurementCovariance measurementCovariance(double entrySdPx, double angleSdDeg, double lengthSdPx) {
-  MeasurementCovariance R = MeasurementCovariance::Zero();
-  R(0, 0) = R(1, 1) = entrySdPx * entrySdPx;
-  R(2, 2) = (angleSdDeg * kDegree) * (angleSdDeg * kDegree);
-  R(3, 3) = lengthSdPx * lengthSdPx;
+MeasurementCovariance tipAngleCovariance(const NeedleLine& line, const SourceNoise& noise) {
+  // entry_x = tip_x - h cot θ, l = h / sin θ, h = tip_y - row.
+  const double minSin = std::sin(5.0 * kDegree);
+  double c = std::cos(line.angle), s = std::sin(line.angle);
+  if (std::abs(s) < minSin) s = s < 0 ? -minSin : minSin;
+  const double h = line.length * std::sin(line.angle);
+  Eigen::Matrix<double, 4, 3> J = Eigen::Matrix<double, 4, 3>::Zero();
+  J(0, 0) = 1.0;
+  J(0, 1) = -c / s;
+  J(0, 2) = h / (s * s);
+  J(2, 2) = 1.0;
+  J(3, 1) = 1.0 / s;
+  J(3, 2) = -h * c / (s * s);
+  const double tip2 = noise.tipSdPx * noise.tipSdPx, angle = noise.angleSdDeg * kDegree;
+  const Eigen::Vector3d sigma2(tip2, tip2, angle * angle);
+  MeasurementCovariance R = J * sigma2.asDiagonal() * J.transpose();
+  R(1, 1) += 1e-2;
   return R;
 }
 
@@ -202,7 +214,8 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
     State x = State::Zero();
     x << kinematic.entry.x(), kinematic.entry.y(), kinematic.angle, kinematic.length, 0.0;
     StateCovariance P = StateCovariance::Zero();
-    P.topLeftCorner<4, 4>() = measurementCovariance(30.0, 10.0, 30.0);
+    P.topLeftCorner<4, 4>() = tipAngleCovariance(kinematic, {30.0, 10.0});
+    P(kEntryY, kEntryY) = 30.0 * 30.0;
     P(kSpeed, kSpeed) = options_.filter.initialSpeedVariance;
     const double t0 = t - 1e-3;
     filter_.initialize(t0, x, P);
@@ -212,8 +225,9 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
     if (!options_.kinematics) continue;
     const FeedbackSample& s = feedback_[nextFeedback_];
     const NeedleLine line = kinematicLine(out.params, s.feedback, entryRow_);
-    enqueue(s.tArrival + jitterOf(), measurementFromLine(static_cast<int>(NeedleSource::Kinematics),
-                                                         s.tCapture, line, options_.kinematicsR, 1.0));
+    enqueue(s.tArrival + jitterOf(),
+            measurementFromLine(static_cast<int>(NeedleSource::Kinematics), s.tCapture, line,
+                                tipAngleCovariance(line, options_.kinematicsNoise), 1.0));
   }
   const double kinMs = msSince(tKin);
   if (options_.kinematics)
@@ -249,15 +263,16 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
     });
   }
   const auto sendImageDetection = [&](NeedleSource source, const NeedleSourceRecord& r,
-                                      const MeasurementCovariance& R) {
+                                      const SourceNoise& noise) {
     out.sources[source] = r;
     if (!r.detection.ok) return;
     enqueue(t + options_.detectionDelay + jitterOf(),
-            measurementFromLine(static_cast<int>(source), t, r.detection.line(), R, r.confidence));
+            measurementFromLine(static_cast<int>(source), t, r.detection.line(),
+                                tipAngleCovariance(r.detection.line(), noise), r.confidence));
   };
-  if (options_.hough) sendImageDetection(NeedleSource::Hough, hough, options_.houghR);
-  if (options_.ransac) sendImageDetection(NeedleSource::Ransac, ransac, options_.ransacR);
-  if (options_.flow) sendImageDetection(NeedleSource::Flow, flow, options_.flowR);
+  if (options_.hough) sendImageDetection(NeedleSource::Hough, hough, options_.houghNoise);
+  if (options_.ransac) sendImageDetection(NeedleSource::Ransac, ransac, options_.ransacNoise);
+  if (options_.flow) sendImageDetection(NeedleSource::Flow, flow, options_.flowNoise);
 
   // Online correction while Hough and flow agree; the next frame uses it.
   const auto tCorr = Clock::now();

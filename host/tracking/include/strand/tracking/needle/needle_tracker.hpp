@@ -43,9 +43,22 @@ const char* toString(NeedleSource source);
 // and the accepted names otherwise.
 NeedleSource needleSourceFromString(const std::string& name, const std::string& what);
 
-// A measurement covariance from standard deviations of the entry (px, both
-// axes), the angle (degrees) and the length (px).
-MeasurementCovariance measurementCovariance(double entrySdPx, double angleSdDeg, double lengthSdPx);
+// What each source measures well: the tip (px, isotropic) and the angle
+// (degrees). The entry and the length follow from them where the axis
+// crosses the entry row, so their errors are correlated with the tip's: a
+// line whose entry slides along the row with the tip fixed is not a worse
+// tip.
+struct SourceNoise {
+  double tipSdPx = 2.0;
+  double angleSdDeg = 1.5;
+};
+
+// R of the measurement [p_x, p_y, θ, l] of `line` (its entry on the entry
+// row) from the tip and angle noise: J diag(σ_tip², σ_tip², σ_θ²) Jᵀ with J
+// the Jacobian of (entry, θ, l) with respect to (tip, θ), plus 1e-2 px² on
+// p_y (the row is fixed) to keep R positive definite. The angle is kept at
+// least 5° from the row.
+MeasurementCovariance tipAngleCovariance(const NeedleLine& line, const SourceNoise& noise);
 
 // FilterOptions with speedNoise 400 px²/s³ (NeedleTrackerOptions::filter).
 FilterOptions trackerFilterOptions();
@@ -70,14 +83,13 @@ struct NeedleTrackerOptions {
   // overlap (InvalidArgument).
   double maxHoldSeconds = 0.5;
   double confidenceMargin = 10.0;  // px, the boxes' growth for the IoU
-  // Per-source measurement noise before the confidence (sd: entry px, angle
-  // degrees, length px). The kinematics arrive at 100 Hz, about seven times
-  // per frame, with an error that is a bias rather than noise, so each row
-  // counts for little.
-  MeasurementCovariance kinematicsR = measurementCovariance(8.0, 3.0, 8.0);
-  MeasurementCovariance houghR = measurementCovariance(2.0, 1.5, 2.0);
-  MeasurementCovariance ransacR = measurementCovariance(2.0, 1.5, 2.0);
-  MeasurementCovariance flowR = measurementCovariance(4.0, 6.0, 4.0);
+  // Per-source measurement noise before the confidence. The kinematics
+  // arrive at 100 Hz, about seven rows per frame, with an error that is a
+  // bias rather than noise, so each row counts for little.
+  SourceNoise kinematicsNoise{8.0, 3.0};
+  SourceNoise houghNoise{2.0, 1.5};
+  SourceNoise ransacNoise{2.0, 1.5};
+  SourceNoise flowNoise{4.0, 6.0};
   HoughOptions houghOptions;
   WeightedRansacOptions ransacOptions;
   FlowDetectorParams flowParams;
