@@ -153,6 +153,22 @@ TEST_F(TrackNeedleCli, FramesOfDifferentSizes) {
   expectBadInput(args("seq/kinematics.csv", "seq/calibration_nominal.yml", "mixed"), "96");
 }
 
+TEST_F(TrackNeedleCli, TimestampsGiveTheFrameTimes) {
+  std::string ts = "frame,t\n";
+  for (int i = 0; i < 10; ++i) ts += std::to_string(i) + "," + std::to_string(0.05 + i * 0.06) + "\n";
+  std::string a = args();
+  a.replace(a.find(" --fps 15"), 9, " --timestamps " + write("ts.csv", ts));
+  const test::CliRun r = run(a);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = test::nonEmptyLines(read("track.jsonl"));
+  ASSERT_EQ(lines.size(), 10u);
+  EXPECT_NEAR(io::Json::parse(lines[9])["t"].get<double>(), 0.05 + 9 * 0.06, 1e-9);
+  expectBadInput(args() + " --timestamps " + path("ts.csv"), "--timestamps");
+  write("short.csv", "t\n0\n0.1\n");
+  a.replace(a.find("ts.csv"), 6, "short.csv");
+  expectBadInput(a, "fewer than the frames");
+}
+
 TEST_F(TrackNeedleCli, PixelPitchNotPositive) {
   expectBadInput(args() + " --pixel-pitch 0", "--pixel-pitch");
   expectBadInput(args() + " --pixel-pitch=-0.1", "--pixel-pitch");

@@ -115,6 +115,12 @@ void NeedleTrackerOptions::validate() const {
   require(reportLatency() < filter.historySeconds, ErrorCode::InvalidArgument, "detectionDelay",
           "detectionDelay + arrivalJitter must stay below the filter's history (" +
               std::to_string(filter.historySeconds) + " s)");
+  for (const auto& [noise, name] :
+       {std::pair{kinematicsNoise, "kinematicsNoise"}, std::pair{houghNoise, "houghNoise"},
+        std::pair{ransacNoise, "ransacNoise"}, std::pair{flowNoise, "flowNoise"}}) {
+    requireFinitePositive(noise.tipSdPx, name);
+    requireFinitePositive(noise.angleSdDeg, name);
+  }
   houghOptions.validate();
   ransacOptions.validate();
   if (flow) flowParams.validate();
