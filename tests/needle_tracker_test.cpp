@@ -117,7 +117,7 @@ TEST(NeedleTracker, FusedTipBeatsFlowAndKinematicsWithoutDropout) {
 // 0.221 mm over the 80 % of frames they find. The fused track must also
 // cover frames 0-6, where no line is found and the kinematics are still
 // 6.5 px off (fused 4.5 px there); Chen's Table 4.1 has Hough below the
-// fused error in some trials too (3.0 against 3.6 mm). Disabled, not
+// fused error in its artery trial too (3.0 against 4.0 mm). Disabled, not
 // weakened: enable it to see the gap.
 TEST(NeedleTracker, DISABLED_FusedTipBeatsTheLineDetectors) {
   const eval::NeedleEvaluation ev = eval::evaluateNeedleTrack(records(inOrderTrack()), sequence().truth, 0.1);
