@@ -1,10 +1,13 @@
 // The option groups several commands share, defined once.
+#include <charconv>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 
 #include "strand/cli/commands.hpp"
 #include "strand/device.hpp"
 #include "strand/error.hpp"
+#include "strand/io/image_header.hpp"
 #include "strand/io/input.hpp"
 #include "strand/stage_registry.hpp"
 
@@ -199,6 +202,21 @@ bool isSingleImageInput(const std::string& input) {
   std::error_code ec;
   if (!io::isImageFile(input) || fs::is_directory(input, ec)) return false;
   return fs::is_regular_file(input, ec) || input.find_first_of("*?[") == std::string::npos;
+}
+
+void addMaxPixelsOption(CLI::App& app) {
+  app.add_option_function<std::string>(
+         "--max-pixels",
+         [](const std::string& text) {
+           std::uint64_t n = 0;
+           const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), n);
+           require(ec == std::errc() && end == text.data() + text.size() && n > 0, ErrorCode::InvalidArgument,
+                   "--max-pixels", "expected a positive whole number of pixels, got '" + text + "'");
+           io::setMaxImagePixels(n);
+         },
+         "refuse an image larger than N pixels, read from its header before decoding (default: " +
+             std::to_string(io::kDefaultMaxImagePixels) + " = 2^28)")
+      ->type_name("N");
 }
 
 void addChannelOption(CLI::App& app, int& channel) {

@@ -7,6 +7,7 @@
 
 #include "strand/error.hpp"
 #include "strand/geometry/camera_model.hpp"
+#include "strand/io/checked_file.hpp"
 
 namespace strand::geometry {
 namespace {
@@ -192,6 +193,7 @@ StereoCalibrationResult calibrateStereoFiles(const std::vector<std::string>& lef
               " right images");
   std::vector<cv::Mat> l, r;
   auto load = [](const std::string& p) {
+    io::checkImageFile(p);  // regular, complete, within the pixel cap
     try {
       return cv::imread(p, cv::IMREAD_GRAYSCALE);
     } catch (const cv::Exception&) {

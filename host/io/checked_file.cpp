@@ -8,6 +8,8 @@
 #include <iterator>
 
 #include "strand/error.hpp"
+#include "strand/io/atomic_file.hpp"
+#include "strand/io/image_header.hpp"
 
 namespace strand::io {
 
@@ -83,6 +85,9 @@ int nestingDepth(const std::string& text) {
 
 void checkImageFile(const std::string& path) {
   requireRegularFile(path);
+  // The pixel cap, from the header, before any decoder allocates.
+  if (const auto extent = readImageHeaderExtent(path))
+    requireWithinPixelCap(extent->width, extent->height, path);
   std::ifstream in(path, std::ios::binary);
   require(in.good(), ErrorCode::Io, path, std::string("cannot open: ") + std::strerror(errno));
   unsigned char magic[3] = {0, 0, 0};
@@ -136,16 +141,7 @@ cv::FileStorage openFileStorageForReading(const std::string& path) {
 }
 
 void writeFileChecked(const std::string& path, const void* bytes, std::size_t size) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  require(out.is_open(), ErrorCode::Io, path,
-          std::string("cannot open for writing: ") + std::strerror(errno) +
-              " (check the directory exists and is writable)");
-  out.write(static_cast<const char*>(bytes), static_cast<std::streamsize>(size));
-  out.flush();
-  const bool written = out.good();
-  out.close();
-  require(written && !out.fail(), ErrorCode::Io, path,
-          std::string("write failed: ") + std::strerror(errno) + " (disk full?)");
+  writeFileAtomically(path, bytes, size);
 }
 
 void writeFileChecked(const std::string& path, const std::string& text) {

@@ -5,6 +5,8 @@
 #include <memory>
 
 #include "strand/error.hpp"
+#include "strand/io/atomic_file.hpp"
+#include "strand/io/checked_file.hpp"
 
 namespace strand::io {
 namespace {
@@ -27,14 +29,10 @@ void silenceLibtiff() {
   (void)once;
 }
 
-}  // namespace
-
-void writeFloatTiffFile(const std::string& path, const Image& image) {
-  silenceLibtiff();
-  require(!image.empty(), ErrorCode::InvalidImage, path, "nothing to write: image is empty");
-  require(image.channels() == 1 || image.channels() == 2, ErrorCode::InvalidImage, path,
-          "float TIFF output takes 1 or 2 channels, got " + std::to_string(image.channels()));
-  TiffHandle t(TIFFOpen(path.c_str(), "w"));
+// Writes the whole TIFF at `file` (a temporary, see writeFloatTiffFile),
+// closing it checked: libtiff writes the directory at close.
+void writeFloatTiffTo(const std::string& file, const std::string& path, const Image& image) {
+  TiffHandle t(TIFFOpen(file.c_str(), "w"));
   require(t != nullptr, ErrorCode::Io, path,
           "cannot open for writing (check the directory exists and is writable)");
   const auto spp = static_cast<std::uint16_t>(image.channels());
@@ -60,8 +58,21 @@ void writeFloatTiffFile(const std::string& path, const Image& image) {
   require(TIFFFlush(t.get()) == 1, ErrorCode::Io, path, "flush failed (disk full?)");
 }
 
+}  // namespace
+
+void writeFloatTiffFile(const std::string& path, const Image& image) {
+  silenceLibtiff();
+  require(!image.empty(), ErrorCode::InvalidImage, path, "nothing to write: image is empty");
+  require(image.channels() == 1 || image.channels() == 2, ErrorCode::InvalidImage, path,
+          "float TIFF output takes 1 or 2 channels, got " + std::to_string(image.channels()));
+  writeFileAtomically(path, [&](const std::string& file) { writeFloatTiffTo(file, path, image); });
+}
+
 Image readFloatTiffFile(const std::string& path) {
   silenceLibtiff();
+  // A regular file, within the pixel cap, and with its strips inside the
+  // file: nothing is allocated from a header that lies.
+  checkImageFile(path);
   TiffHandle t(TIFFOpen(path.c_str(), "r"));
   require(t != nullptr, ErrorCode::Io, path, "cannot open as TIFF (missing, unreadable or not a TIFF)");
   std::uint32_t w = 0, h = 0;

@@ -10,6 +10,7 @@
 #include "strand/error.hpp"
 #include "strand/io/checked_file.hpp"
 #include "strand/io/float_tiff.hpp"
+#include "strand/io/image_header.hpp"
 
 namespace strand::io {
 
@@ -22,6 +23,8 @@ Image readGrey(const std::string& path, const GreyOptions& options) {
     throw Error(ErrorCode::Io, path, std::string("cannot decode image: ") + e.what());
   }
   require(!m.empty(), ErrorCode::Io, path, "cannot read image (unknown format or corrupt file)");
+  // Formats whose header is not read before decoding are capped here.
+  requireWithinPixelCap(static_cast<std::uint64_t>(m.cols), static_cast<std::uint64_t>(m.rows), path);
   return toGrey(m, options);
 }
 

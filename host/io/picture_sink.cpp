@@ -7,6 +7,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "strand/error.hpp"
+#include "strand/io/atomic_file.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/output_folder.hpp"
 
@@ -22,8 +23,10 @@ std::string lowerExtension(const std::string& path) {
 
 class VideoSink : public PictureSink {
  public:
+  // The video goes to a temporary next to the target (atomic_file.hpp) and
+  // replaces it at close(); an error before that leaves the old file.
   VideoSink(std::string path, double fps, std::string option)
-      : path_(std::move(path)), fps_(fps), option_(std::move(option)) {}
+      : path_(std::move(path)), fps_(fps), option_(std::move(option)), file_(path_) {}
   ~VideoSink() override { writer_.release(); }
 
   void write(const cv::Mat& bgr, int index) override {
@@ -33,21 +36,38 @@ class VideoSink : public PictureSink {
       const int fourcc = lowerExtension(path_) == ".mp4" ? cv::VideoWriter::fourcc('m', 'p', '4', 'v')
                                                          : cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
       size_ = bgr.size();
-      writer_.open(path_, fourcc, fps_, size_, true);
+      writer_.open(file_.tempPath(), fourcc, fps_, size_, true);
       require(writer_.isOpened(), ErrorCode::Io, option_, "cannot open the video " + path_ + " for writing");
     }
     require(bgr.size() == size_, ErrorCode::Io, option_,
             "frame " + std::to_string(index) + " differs in size from the first frame of " + path_);
     writer_.write(bgr);
+    ++frames_;
   }
-  void close() override { writer_.release(); }
+  void close() override {
+    if (closed_) return;
+    closed_ = true;
+    writer_.release();
+    // VideoWriter reports no write error; an empty file after frames is one.
+    std::error_code ec;
+    require(frames_ == 0 || std::filesystem::file_size(file_.tempPath(), ec) > 0, ErrorCode::Io, option_,
+            "writing the video " + path_ + " failed (disk full?)");
+    try {
+      file_.commit();
+    } catch (const Error& e) {
+      throw Error(ErrorCode::Io, option_, e.what());
+    }
+  }
 
  private:
   std::string path_;
   double fps_;
   std::string option_;
+  AtomicFile file_;
   cv::VideoWriter writer_;
   cv::Size size_;
+  int frames_ = 0;
+  bool closed_ = false;
 };
 
 class FolderSink : public PictureSink {

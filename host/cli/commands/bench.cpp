@@ -149,6 +149,7 @@ Command addBench(CLI::App& strand) {
           "them; flow takes consecutive pairs); the stereo benchmarks cannot take frames")
       ->type_name("INPUT");
   addChannelOption(*app, args->channel);
+  addMaxPixelsOption(*app);
   addText(*app, "--stage", args->pipelineStage,
           "bench pipeline: the benchmark whose stages run (frangi, blur, segment, flow; default segment: "
           "Frangi + blur, as strand frangi --blur)")

@@ -11,6 +11,8 @@
 #include "strand/geometry/mirror_calibration.hpp"
 #include "strand/geometry/mirror_side.hpp"
 #include "strand/geometry/rig_io.hpp"
+#include "strand/io/checked_file.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/json.hpp"
 #include "strand/stage_registry.hpp"
 
@@ -56,10 +58,12 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   const geometry::PatternSpec pattern =
       geometry::patternFromText(args.pattern, args.grid, args.spacing, "--grid", "--spacing");
   const std::string out = args.out;
+  io::requireDistinctOutputs({{"--image", args.image}, {"--camera", args.camera}}, {{"--out", out}});
   const geometry::Intrinsics camera = geometry::readCamera(args.camera);
 
   const std::string imagePath = args.image;
   require(std::filesystem::exists(imagePath), ErrorCode::Io, imagePath, "no such file");
+  io::checkImageFile(imagePath);  // regular, complete, within the pixel cap
   const cv::Mat frame = cv::imread(imagePath, cv::IMREAD_GRAYSCALE);
   require(!frame.empty(), ErrorCode::Io, imagePath, "cannot read image (unknown format or corrupt file)");
   require(frame.cols == camera.width && frame.rows == camera.height, ErrorCode::InvalidArgument, imagePath,
@@ -238,6 +242,7 @@ Command addCalibrateMirror(CLI::App& strand) {
   addFloat(*app, "--nominal-phi", args->nominalPhi, "start angle phi in degrees (needs --nominal-distance)")
       ->type_name("DEG")
       ->default_str(paramText(kNominalPhi));
+  addMaxPixelsOption(*app);
   return {app, [args] { return runCalibrateMirror(*args); }};
 }
 

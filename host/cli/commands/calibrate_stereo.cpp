@@ -11,6 +11,7 @@
 #include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/stereo_calibration.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/json.hpp"
 
 namespace strand::cli {
@@ -106,6 +107,7 @@ int runCalibrateStereo(const CalibrateStereoArgs& args) {
   const geometry::PatternSpec pattern =
       geometry::patternFromText(args.pattern, args.board, args.square, "--board", "--square");
   const std::string out = args.out;
+  io::requireDistinctOutputs({{"--left", args.left}, {"--right", args.right}}, {{"--out", out}});
   geometry::StereoCalibrationOptions options;
   options.minViews = args.minViews;
   options.maxViewError = args.maxViewError;
@@ -171,6 +173,7 @@ Command addCalibrateStereo(CLI::App& strand) {
                 "keep the tangential terms p1, p2 at 0 (OpenCV CALIB_ZERO_TANGENT_DIST)");
   app->add_flag("--json", args->json,
                 "print the report as one JSON object (views, intrinsics, baseline, warnings)");
+  addMaxPixelsOption(*app);
   return {app, [args] { return runCalibrateStereo(*args); }};
 }
 

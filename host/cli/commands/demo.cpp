@@ -315,6 +315,7 @@ Command addDemo(CLI::App& strand) {
            "multiplies every validation tolerance (as strand validate; < 1 is stricter)")
       ->type_name("S");
   addChannelOption(*app, args->channel);
+  addMaxPixelsOption(*app);
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
   addFlowOptions(*app, args->flow);

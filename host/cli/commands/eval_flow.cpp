@@ -38,6 +38,7 @@ Command addEvalFlow(CLI::App& strand) {
       ->type_name("DIR")
       ->required();
   addBackendOptions(*app, args->device);
+  addMaxPixelsOption(*app);
   app->add_flag("--json", args->json, "print JSON instead of a table");
   addFlowOptions(*app, args->flow);
   return {app, [args] { return runEvalFlow(*args); }};

@@ -11,6 +11,7 @@
 #include "strand/cli/value_stats.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
+#include "strand/io/atomic_file.hpp"
 #include "strand/io/distinct_paths.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/flow_visualize.hpp"
@@ -145,9 +146,11 @@ int runFlowPair(const FlowArgs& args) {
   const auto t0 = std::chrono::steady_clock::now();
   const Image flow = estimateFlow(*backend, a, b, params);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  io::OutputGroup outputs;  // every output is written before any replaces an older file
   io::writeFlo(out, flow);
   if (args.visualize) io::writePicture(*args.visualize, io::flowColourWheel(flow));
   if (args.sequence.overlay) io::writePicture(*args.sequence.overlay, io::flowColourWheel(flow));
+  outputs.commit();
   const FlowMagnitude m = flowMagnitude(flow);
   if (args.sequence.json) {
     io::Json j = parametersJson(params, *backend, in1);
@@ -168,11 +171,13 @@ int runFlowPair(const FlowArgs& args) {
 }
 
 int runFlow(const FlowArgs& args) {
-  io::requireDistinctOutputs({{"FRAME1", args.frame1}, {"FRAME2", args.out ? args.frame2 : std::nullopt}},
-                             {{"OUT.flo", args.out}, {"--visualize", args.visualize}});
   // FRAME1 FRAME2 OUT.flo as always; FRAME1 FRAME2 alone keeps its error.
   const bool pair =
       args.out || (args.frame2 && io::isImageFile(*args.frame2)) || (!args.frame2 && !args.sequence.noImages);
+  // A sequence's outputs are folders of distinctly named files and may share one.
+  io::requireDistinctOutputs(
+      {{"FRAME1", args.frame1}, {"FRAME2", args.out ? args.frame2 : std::nullopt}},
+      {{"OUT.flo", args.out}, {"--visualize", args.visualize}, {"--overlay", args.sequence.overlay}}, !pair);
   return pair ? runFlowPair(args) : runFlowSequence(args);
 }
 
@@ -191,6 +196,7 @@ Command addFlow(CLI::App& strand) {
   addText(*app, "OUT.flo", args->out, "the flow from FRAME1 to FRAME2 (Middlebury .flo)")->type_name("");
   addBackendOptions(*app, args->device);
   addChannelOption(*app, args->channel);
+  addMaxPixelsOption(*app);
   addText(*app, "--visualize", args->visualize, "also write the flow as a colour-wheel picture")
       ->type_name("OUT.png");
   addFlowOptions(*app, args->flow);

@@ -9,6 +9,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
+#include "strand/io/atomic_file.hpp"
 #include "strand/io/distinct_paths.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
@@ -107,6 +108,8 @@ int runFrangiImage(const FrangiArgs& args) {
   auto backend = openBackend(args.device);
   const SegmentationResult r = segment(*backend, img, params, blur);
   const Image& direction = blur ? r.blurred : r.direction;
+  // Every output is written before any replaces an older file.
+  io::OutputGroup outputs;
   if (args.output && !args.sequence.noImages) {
     io::writeFloatTiff(*args.output, r.vesselness);
     if (args.direction) io::writeFloatTiff(*args.direction, direction);
@@ -125,6 +128,7 @@ int runFrangiImage(const FrangiArgs& args) {
       io::writePicture(*args.sequence.overlay, picture);
     }
   }
+  outputs.commit();
   const ValueStats v = valueStats(r.vesselness);
   if (args.sequence.json) {
     io::Json j = parametersJson(params, blur, *backend, input);
@@ -301,6 +305,7 @@ Command addFrangi(CLI::App& strand) {
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
   addChannelOption(*app, args->channel);
+  addMaxPixelsOption(*app);
   addText(*app, "--direction", args->direction,
           "write the direction V' (the blurred field with --blur) as a 2-channel float TIFF (libtiff, "
           "tifffile; not cv::imread); for a sequence a folder of frame_NNNNNN_direction.tif")

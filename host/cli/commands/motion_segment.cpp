@@ -16,6 +16,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/stage_params_json.hpp"
 #include "strand/frames_in_flight.hpp"
+#include "strand/io/atomic_file.hpp"
 #include "strand/io/distinct_paths.hpp"
 #include "strand/io/image_io.hpp"
 #include "strand/io/json.hpp"
@@ -181,11 +182,13 @@ int runMotionSegmentPair(const MotionSegmentArgs& args) {
   const motion::MotionSegmentation& s = p.seg;
   const motion::RegionAxis& axis = p.axis;
 
+  io::OutputGroup outputs;  // every output is written before any replaces an older file
   motion::writeMaskPicture(maskPath, s.mask);
   if (args.flowOut) io::writeFloatTiff(*args.flowOut, flow);
   if (args.residualOut) io::writeFloatTiff(*args.residualOut, p.residual);
   if (args.sequence.overlay)
     io::writePicture(*args.sequence.overlay, motion::motionOverlay(frame1, s.mask, axis));
+  outputs.commit();
 
   const auto& a = p.affine.motion.a;
   if (args.sequence.json) {
@@ -404,6 +407,7 @@ Command addMotionSegment(CLI::App& strand) {
   addText(*app, "OUT_MASK.png", args->mask, "the moving-pixel mask")->type_name("");
   addBackendOptions(*app, args->device);
   addChannelOption(*app, args->channel);
+  addMaxPixelsOption(*app);
   addText(*app, "--direction", args->direction, "the insertion direction (default: undirected)")
       ->type_name("dx,dy");
   addFloat(*app, "--lambda", args->seg.lambda, "weight of the neighbour cost")->type_name("L");

@@ -18,6 +18,7 @@
 #include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/rectify_maps.hpp"
 #include "strand/geometry/rig_io.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/picture_sink.hpp"
 #include "strand/io/stereo_source.hpp"
@@ -88,6 +89,12 @@ int runRectify(const RectifyArgs& args) {
               ? "expected OUT after --left L --right R (strand rectify --rig rig.yml --left L --right R OUT)"
               : "expected INPUT and OUT (strand rectify --rig rig.yml INPUT OUT [--stereo-layout sbs|tb])");
   const std::string out = args.positionals.back();
+  // OUT is a folder of distinctly named PNGs or one video.
+  io::requireDistinctOutputs({{"INPUT", twoStreams ? std::nullopt : std::optional(args.positionals[0])},
+                              {"--left", args.left},
+                              {"--right", args.right},
+                              {"--rig", args.rig}},
+                             {{"OUT", out}}, true);
   const std::string inputName = twoStreams ? *args.left + " + " + *args.right : args.positionals[0];
   const io::StereoLayout layout = io::parseStereoLayout(args.layout.value_or("sbs"));
   require(!args.lines || *args.lines >= 1, ErrorCode::InvalidArgument, "--lines", "must be >= 1");
@@ -233,6 +240,7 @@ Command addRectify(CLI::App& strand) {
       ->type_name("sbs|tb")
       ->default_str("sbs");
   addBackendOptions(*app, args->device);
+  addMaxPixelsOption(*app);
   addInt(*app, "--lines", args->lines, "draw N horizontal check lines on both views (default: none)")
       ->type_name("N");
   addInt(*app, "--start", args->start, "first frame (source index)")->type_name("N");

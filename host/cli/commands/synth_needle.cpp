@@ -4,14 +4,15 @@
 // truth, so that the needle tracker can be tried without a scanner.
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <tuple>
 
 #include "strand/cli/commands.hpp"
 #include "strand/cli/progress.hpp"
 #include "strand/error.hpp"
 #include "strand/eval/synthetic_ultrasound.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/picture_sink.hpp"
 #include "strand/tracking/needle/kinematics_io.hpp"
@@ -48,8 +49,7 @@ static int runSynthNeedle(const SynthNeedleArgs& args) {
   const std::string framesPath = (out / (args.video ? "frames.avi" : "frames")).string();
   const auto sink = io::openPictureSink(framesPath, options.fps, "needle", "--out");
   const std::string truthPath = (out / "truth.jsonl").string();
-  std::ofstream truth(truthPath);
-  require(truth.good(), ErrorCode::Io, "--out", "cannot write " + truthPath);
+  std::ostringstream truth;  // written at once, atomically, when complete
 
   const eval::NeedleScene scene(options);
   const std::string nominalPath = (out / "calibration_nominal.yml").string();
@@ -85,8 +85,7 @@ static int runSynthNeedle(const SynthNeedleArgs& args) {
   }
   progress.finish(args.frames);
   sink->close();
-  truth.close();
-  require(!truth.fail(), ErrorCode::Io, "--out", "cannot write " + truthPath);
+  io::writeFileChecked(truthPath, truth.str());
 
   const eval::NeedleSceneOptions& o = scene.options();
   if (args.json) {

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 #include <tuple>
 
 #include "strand/cli/commands.hpp"
@@ -13,6 +13,7 @@
 #include "strand/error.hpp"
 #include "strand/eval/synthetic_thread.hpp"
 #include "strand/geometry/rig_io.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/io/json.hpp"
 #include "strand/io/picture_sink.hpp"
 
@@ -60,8 +61,7 @@ static int runSynthThread(const SynthThreadArgs& args) {
   const std::string rightPath = (out / (args.video ? "right.avi" : "right")).string();
   const auto left = io::openPictureSink(leftPath, options.fps, "left", "--out");
   const auto right = io::openPictureSink(rightPath, options.fps, "right", "--out");
-  std::ofstream truth(out / "truth.jsonl");
-  require(truth.good(), ErrorCode::Io, "--out", "cannot write " + (out / "truth.jsonl").string());
+  std::ostringstream truth;  // written at once, atomically, when complete
 
   const eval::ThreadScene scene(threadCase, options);
   geometry::writeRig((out / "rig.yml").string(), scene.rig());
@@ -93,8 +93,7 @@ static int runSynthThread(const SynthThreadArgs& args) {
   progress.finish(args.frames);
   left->close();
   right->close();
-  truth.close();
-  require(!truth.fail(), ErrorCode::Io, "--out", "cannot write " + (out / "truth.jsonl").string());
+  io::writeFileChecked((out / "truth.jsonl").string(), truth.str());
 
   const geometry::StereoRig& rig = scene.rig();
   if (args.json) {

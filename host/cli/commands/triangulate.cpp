@@ -21,6 +21,8 @@
 #include "strand/geometry/camera_model.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/geometry/triangulation.hpp"
+#include "strand/io/checked_file.hpp"
+#include "strand/io/distinct_paths.hpp"
 #include "strand/io/json.hpp"
 
 namespace strand::cli {
@@ -109,13 +111,13 @@ double median(std::vector<double> v) {
 }
 
 int runTriangulate(const TriangulateArgs& args) {
+  io::requireDistinctOutputs({{"--rig", args.rig}, {"--points", args.points}}, {{"--out", args.out}});
   const geometry::StereoRig rig = geometry::readRig(args.rig);
   for (const std::string& w : geometry::implausibleRig(rig))
     std::fprintf(stderr, "strand: warning: implausible calibration in %s: %s\n", args.rig.c_str(), w.c_str());
   const std::vector<Match> matches = readMatches(args.points);
   const geometry::View views[2] = {geometry::leftView(rig), geometry::rightView(rig)};
-  std::ofstream out(args.out);
-  require(out.good(), ErrorCode::Io, args.out, "cannot write (check the directory exists)");
+  std::ostringstream out;  // written at once, atomically, when complete
   out << "x_mm,y_mm,z_mm,residual_left_px,residual_right_px,ray_angle_deg\n";
   std::vector<double> resL, resR;
   for (const Match& m : matches) {
@@ -135,8 +137,7 @@ int runTriangulate(const TriangulateArgs& args) {
                   p.rayAngle / kDeg);
     out << buf;
   }
-  out.close();
-  require(out.good(), ErrorCode::Io, args.out, "write failed");
+  io::writeFileChecked(args.out, out.str());
   const double medL = median(resL), medR = median(resR);
   const double maxL = *std::max_element(resL.begin(), resL.end());
   const double maxR = *std::max_element(resR.begin(), resR.end());

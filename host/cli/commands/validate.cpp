@@ -151,6 +151,7 @@ Command addValidate(CLI::App& strand) {
       ->type_name("IMAGE");
   addText(*app, "--size", args->size, "the synthetic scene's size, without --input")->type_name("WxH");
   addChannelOption(*app, args->channel);
+  addMaxPixelsOption(*app);
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
   addFlowOptions(*app, args->flow);

@@ -113,5 +113,8 @@ bool isSingleImageInput(const std::string& input);
 
 // --channel -1|0|1|2: which channel of a colour input (-1: luma).
 void addChannelOption(CLI::App& app, int& channel);
+// --max-pixels N: the pixel cap (io::setMaxImagePixels), for commands that
+// read images.
+void addMaxPixelsOption(CLI::App& app);
 
 }  // namespace strand::cli

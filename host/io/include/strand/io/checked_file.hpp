@@ -22,8 +22,9 @@ constexpr int kMaxNestingDepth = 64;
 // would fail late, read forever or block.
 void requireRegularFile(const std::string& path);
 
-// requireRegularFile, and for a JPEG (FF D8 FF) the end-of-image marker:
-// a truncated JPEG is an Io error, not a grey-padded image.
+// requireRegularFile, the pixel cap from the header (image_header.hpp), and
+// for a JPEG (FF D8 FF) the end-of-image marker: a truncated JPEG is an Io
+// error, not a grey-padded image.
 void checkImageFile(const std::string& path);
 
 // The deepest nesting of brackets, braces, XML elements or YAML block
@@ -35,8 +36,9 @@ int nestingDepth(const std::string& text);
 // naming the file.
 cv::FileStorage openFileStorageForReading(const std::string& path);
 
-// Writes `bytes` to `path` and checks every step, including the final flush
-// and close (a full disk shows only there). Throws Io naming the path.
+// Writes `bytes` to `path` through writeFileAtomically (atomic_file.hpp):
+// a temporary checked to the last byte, synced, then renamed over the path.
+// Throws Io naming the path.
 void writeFileChecked(const std::string& path, const void* bytes, std::size_t size);
 void writeFileChecked(const std::string& path, const std::string& text);
 

@@ -22,7 +22,9 @@ class PictureSink {
   // Appends the picture of source frame index. A video takes the first
   // picture's size; later pictures must have it. Throws Io on failure.
   virtual void write(const cv::Mat& bgr, int index) = 0;
-  // Finishes the file (a video's index); also done by the destructor.
+  // Finishes the file (a video's index) and, for a video, renames it over
+  // the target (atomic_file.hpp). Destroyed without close() (an error), a
+  // video sink removes its partial file and leaves the old one.
   virtual void close() {}
 
  protected:
