@@ -191,17 +191,22 @@ TEST_F(SafeWrites, AFolderThatCannotTakeATemporaryIsAnIoErrorNamingThePath) {
 }
 
 TEST_F(SafeWrites, FourConcurrentWritersToOneNameLeaveOneWholeFile) {
-  // Each writer's file is 2 MiB of its own byte; a torn file mixes them or
-  // is short.
-  const std::size_t size = 2u << 20;
-  for (int round = 0; round < 5; ++round) {
+  // Writer 'a' writes 1 MiB of 'a', 'b' 2 MiB of 'b', and so on. Writing in
+  // place, a shorter file written over a longer one keeps the longer one's
+  // tail: the old writer gave a torn file in 25 of 40 such rounds.
+  const std::size_t mib = 1u << 20;
+  for (int round = 0; round < 20; ++round) {
     std::vector<std::thread> writers;
     for (char c : {'a', 'b', 'c', 'd'}) {
-      writers.emplace_back([&, c] { io::writeFileChecked(path("shared.bin"), std::string(size, c)); });
+      writers.emplace_back([&, c] {
+        io::writeFileChecked(path("shared.bin"), std::string(mib * static_cast<std::size_t>(c - 'a' + 1), c));
+      });
     }
     for (std::thread& t : writers) t.join();
     const std::string got = read("shared.bin");
-    ASSERT_EQ(got.size(), size) << "round " << round;
+    ASSERT_FALSE(got.empty()) << "round " << round;
+    EXPECT_EQ(got.size(), mib * static_cast<std::size_t>(got[0] - 'a' + 1))
+        << "round " << round << ": a torn file";
     EXPECT_EQ(got.find_first_not_of(got[0]), std::string::npos) << "round " << round << ": a torn file";
   }
   EXPECT_EQ(hiddenFiles(), 0u);
