@@ -183,7 +183,7 @@ TEST_F(SafeWrites, AFloatTiffIsReplacedWholeThroughATemporaryThatIsThenGone) {
 TEST_F(SafeWrites, AFolderThatCannotTakeATemporaryIsAnIoErrorNamingThePath) {
   const std::string what =
       test::errorOf([&] { io::writeFileChecked(path("missing/out.txt"), std::string("x")); }, ErrorCode::Io);
-  EXPECT_NE(what.find("missing/out.txt: cannot create a temporary file"), std::string::npos) << what;
+  EXPECT_NE(what.find("missing/out.txt: cannot open for writing: cannot create a temporary file"), std::string::npos) << what;
   fs::create_directories(path("dir.txt"));
   EXPECT_NE(test::errorOf([&] { io::writeFileChecked(path("dir.txt"), std::string("x")); }, ErrorCode::Io)
                 .find("is a directory"),
@@ -346,6 +346,15 @@ TEST_F(SafeWrites, MaxPixelsSetsTheCap) {
   io::setMaxImagePixels(1000);
   EXPECT_NE(test::errorOf([&] { io::readGrey(path("c.ras")); }, ErrorCode::InvalidImage).find("over the cap"),
             std::string::npos);
+}
+
+TEST_F(SafeWrites, EveryCommandThatReadsImagesTakesMaxPixels) {
+  for (const char* command : {"frangi", "flow", "motion-segment", "validate", "bench", "demo", "rectify",
+                              "eval-flow", "calibrate-mirror", "calibrate-stereo"}) {
+    const test::CliRun r = runHere(std::string(command) + " --help");
+    EXPECT_EQ(r.code, 0) << command << ": " << r.err;
+    EXPECT_NE(r.out.find("\n  --max-pixels N"), std::string::npos) << command << " --help:\n" << r.out;
+  }
 }
 
 // --- float TIFF bounds ---

@@ -94,8 +94,8 @@ AtomicFile::AtomicFile(std::string path) : path_(std::move(path)) {
   templ.push_back('\0');
   fd_ = ::mkstemps(templ.data(), static_cast<int>(ext.size()));
   require(fd_ >= 0, ErrorCode::Io, path_,
-          "cannot create a temporary file in " + folderOf(target).string() + ": " + lastError() +
-              " (check the directory exists and is writable)");
+          "cannot open for writing: cannot create a temporary file in " + folderOf(target).string() + ": " +
+              lastError() + " (check the directory exists and is writable)");
   temp_.assign(templ.data());
   setMode(fd_, target);
 }
