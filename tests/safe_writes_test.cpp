@@ -23,6 +23,7 @@
 #include "strand/io/float_tiff.hpp"
 #include "strand/io/image_header.hpp"
 #include "strand/io/image_io.hpp"
+#include "strand/io/picture_sink.hpp"
 #include "support/cli_fixture.hpp"
 #include "support/test_support.hpp"
 
@@ -183,7 +184,9 @@ TEST_F(SafeWrites, AFloatTiffIsReplacedWholeThroughATemporaryThatIsThenGone) {
 TEST_F(SafeWrites, AFolderThatCannotTakeATemporaryIsAnIoErrorNamingThePath) {
   const std::string what =
       test::errorOf([&] { io::writeFileChecked(path("missing/out.txt"), std::string("x")); }, ErrorCode::Io);
-  EXPECT_NE(what.find("missing/out.txt: cannot open for writing: cannot create a temporary file"), std::string::npos) << what;
+  EXPECT_NE(what.find("missing/out.txt: cannot open for writing: cannot create a temporary file"),
+            std::string::npos)
+      << what;
   fs::create_directories(path("dir.txt"));
   EXPECT_NE(test::errorOf([&] { io::writeFileChecked(path("dir.txt"), std::string("x")); }, ErrorCode::Io)
                 .find("is a directory"),
@@ -275,6 +278,27 @@ TEST_F(SafeWrites, MotionSegmentAndFlowOutputsAreAllOrNothing) {
   fs::create_directories(path("vis.png"));
   expectRefused("flow a.png b.png o.flo --visualize vis.png", "vis.png");
   EXPECT_EQ(read("o.flo"), "old flow");
+  EXPECT_EQ(hiddenFiles(), 0u);
+}
+
+TEST_F(SafeWrites, AVideoReplacesTheOldFileOnlyAtClose) {
+  write("v.avi", "old video");
+  const cv::Mat frame(96, 128, CV_8UC3, cv::Scalar(10, 20, 30));
+  try {
+    auto sink = io::openPictureSink(path("v.avi"), 10.0, "overlay", "--overlay");
+    sink->write(frame, 0);
+    EXPECT_EQ(read("v.avi"), "old video") << "written in place";
+  } catch (const Error& e) {
+    GTEST_SKIP() << "this OpenCV build cannot write an MJPG .avi: " << e.what();
+  }
+  // Destroyed without close(), as when an error unwinds: the old file stays.
+  EXPECT_EQ(read("v.avi"), "old video");
+  EXPECT_EQ(hiddenFiles(), 0u);
+  auto sink = io::openPictureSink(path("v.avi"), 10.0, "overlay", "--overlay");
+  sink->write(frame, 0);
+  sink->close();
+  EXPECT_NE(read("v.avi"), "old video");
+  EXPECT_GT(read("v.avi").size(), 100u);
   EXPECT_EQ(hiddenFiles(), 0u);
 }
 
