@@ -120,14 +120,51 @@ std::vector<FeedbackSample> readFeedbackCsv(const std::string& path) {
 }
 
 void writeFeedbackCsv(const std::string& path, const std::vector<FeedbackSample>& samples) {
-  std::ofstream out(path);
-  require(out.good(), ErrorCode::Io, path, "cannot open for writing");
+  std::ostringstream out;
   out << "t_capture,t_arrival,length_mm,angle_deg\n" << std::setprecision(17);
   for (const auto& s : samples)
     out << s.tCapture << ',' << s.tArrival << ',' << s.feedback.length_mm << ',' << s.feedback.angle_deg
         << '\n';
-  out.flush();
-  require(out.good(), ErrorCode::Io, path, "write failed");
+  // A temporary renamed over the target, every byte checked (docs/reliability.md).
+  io::writeFileChecked(path, out.str());
+}
+
+// A CSV whose header names a column `t` (seconds on the
+// kinematics' clock), one row per frame read, in order; other columns are
+// ignored. Times finite and strictly increasing.
+std::vector<double> readFrameTimesCsv(const std::string& path) {
+  io::requireRegularFile(path);
+  require(std::filesystem::file_size(path) <= io::kMaxTextFileBytes, ErrorCode::Io, path,
+          "too large for a timestamps CSV");
+  std::ifstream in(path);
+  require(in.good(), ErrorCode::Io, path, "cannot open");
+  std::string line;
+  require(static_cast<bool>(std::getline(in, line)), ErrorCode::Io, path, "empty file (no header)");
+  const std::vector<std::string> header = splitCsv(line);
+  int column = -1;
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == "t") column = static_cast<int>(i);
+  require(column >= 0, ErrorCode::Io, path, "line 1: missing column 't' (capture time in seconds)");
+  std::vector<double> times;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (trim(line).empty()) continue;
+    const std::vector<std::string> fields = splitCsv(line);
+    const std::string where = "line " + std::to_string(number);
+    require(fields.size() == header.size(), ErrorCode::Io, path,
+            where + ": expected " + std::to_string(header.size()) + " fields, got " +
+                std::to_string(fields.size()));
+    const std::string& text = fields[static_cast<std::size_t>(column)];
+    char* end = nullptr;
+    errno = 0;
+    const double t = std::strtod(text.c_str(), &end);
+    require(!text.empty() && end == text.c_str() + text.size() && errno != ERANGE && std::isfinite(t),
+            ErrorCode::Io, path, where + ", field 't': not a finite number '" + text + "'");
+    require(times.empty() || t > times.back(), ErrorCode::Io, path,
+            where + ", field 't': times not increasing");
+    times.push_back(t);
+  }
+  require(!times.empty(), ErrorCode::Io, path, "no rows after the header");
+  return times;
 }
 
 }  // namespace strand::tracking::needle

@@ -7,6 +7,7 @@
 
 #include "strand/error.hpp"
 #include "strand/tracking/needle/detection_region.hpp"
+#include "strand/tracking/needle/feedback_interpolation.hpp"
 
 namespace strand::tracking::needle {
 namespace {
@@ -157,15 +158,9 @@ const KinematicParams& NeedleTracker::params() const {
 }
 
 ActuatorFeedback NeedleTracker::feedbackAt(double t) const {
-  const auto after = std::upper_bound(feedback_.begin(), feedback_.end(), t,
-                                      [](double v, const FeedbackSample& s) { return v < s.tCapture; });
-  if (after == feedback_.begin()) return feedback_.front().feedback;
-  if (after == feedback_.end()) return feedback_.back().feedback;
-  const FeedbackSample& a = *(after - 1);
-  const FeedbackSample& b = *after;
-  const double w = (t - a.tCapture) / (b.tCapture - a.tCapture);
-  return {a.feedback.length_mm + w * (b.feedback.length_mm - a.feedback.length_mm),
-          a.feedback.angle_deg + w * (b.feedback.angle_deg - a.feedback.angle_deg)};
+  // Outside the stream the nearest row holds (the overlap of the stream with
+  // the frames is checked up front).
+  return *feedbackAtTime(feedback_, std::clamp(t, feedback_.front().tCapture, feedback_.back().tCapture));
 }
 
 void NeedleTracker::enqueue(double arrival, const Measurement& m) {

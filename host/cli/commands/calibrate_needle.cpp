@@ -35,58 +35,6 @@ struct CalibrateNeedleArgs {
   bool json = false, quiet = false;
 };
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
-}
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  for (std::string field; std::getline(ss, field, ',');) out.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-// --timestamps: a CSV whose header names a column `t` (seconds on the
-// kinematics' clock), one row per frame read, in order; other columns are
-// ignored. Times finite and strictly increasing.
-std::vector<double> readTimestampsCsv(const std::string& path) {
-  io::requireRegularFile(path);
-  require(std::filesystem::file_size(path) <= io::kMaxTextFileBytes, ErrorCode::Io, path,
-          "too large for a timestamps CSV");
-  std::ifstream in(path);
-  require(in.good(), ErrorCode::Io, path, "cannot open");
-  std::string line;
-  require(static_cast<bool>(std::getline(in, line)), ErrorCode::Io, path, "empty file (no header)");
-  const std::vector<std::string> header = splitCsv(line);
-  int column = -1;
-  for (std::size_t i = 0; i < header.size(); ++i)
-    if (header[i] == "t") column = static_cast<int>(i);
-  require(column >= 0, ErrorCode::Io, path, "line 1: missing column 't' (capture time in seconds)");
-  std::vector<double> times;
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (trim(line).empty()) continue;
-    const std::vector<std::string> fields = splitCsv(line);
-    const std::string where = "line " + std::to_string(number);
-    require(fields.size() == header.size(), ErrorCode::Io, path,
-            where + ": expected " + std::to_string(header.size()) + " fields, got " +
-                std::to_string(fields.size()));
-    const std::string& text = fields[static_cast<std::size_t>(column)];
-    char* end = nullptr;
-    errno = 0;
-    const double t = std::strtod(text.c_str(), &end);
-    require(!text.empty() && end == text.c_str() + text.size() && errno != ERANGE && std::isfinite(t),
-            ErrorCode::Io, path, where + ", field 't': not a finite number '" + text + "'");
-    require(times.empty() || t > times.back(), ErrorCode::Io, path,
-            where + ", field 't': times not increasing");
-    times.push_back(t);
-  }
-  require(!times.empty(), ErrorCode::Io, path, "no rows after the header");
-  return times;
-}
-
 // Any frame the sources deliver as the detectors' 8-bit grey.
 cv::Mat grey8(const io::Frame& frame) {
   cv::Mat out;
@@ -126,7 +74,7 @@ static int runCalibrateNeedle(const CalibrateNeedleArgs& args) {
   std::optional<nd::KinematicParams> nominal;
   if (args.calibration) nominal = nd::readKinematicParams(*args.calibration);
   std::vector<double> timestamps;
-  if (args.timestamps) timestamps = readTimestampsCsv(*args.timestamps);
+  if (args.timestamps) timestamps = nd::readFrameTimesCsv(*args.timestamps);
   io::SourceOptions sourceOptions;
   if (args.fps) sourceOptions.fps = *args.fps;
   const auto source = io::openSource(*args.frames, sourceOptions);

@@ -54,48 +54,6 @@ double degrees(double radians) {
   return radians * 180.0 / 3.14159265358979323846;
 }
 
-// One frame time per row, in seconds: the column `t` of a CSV with a header
-// (other columns ignored).
-std::vector<double> readTimestamps(const std::string& path) {
-  io::requireRegularFile(path);
-  std::ifstream in(path);
-  require(in.good(), ErrorCode::Io, path, "cannot open");
-  std::string line;
-  require(static_cast<bool>(std::getline(in, line)), ErrorCode::Io, path, "empty file (no header)");
-  const auto split = [](const std::string& text) {
-    std::vector<std::string> out;
-    std::stringstream ss(text);
-    std::string field;
-    while (std::getline(ss, field, ',')) {
-      while (!field.empty() && (field.back() == '\r' || field.back() == ' ')) field.pop_back();
-      while (!field.empty() && field.front() == ' ') field.erase(0, 1);
-      out.push_back(field);
-    }
-    return out;
-  };
-  const std::vector<std::string> header = split(line);
-  const auto column = std::find(header.begin(), header.end(), "t");
-  require(column != header.end(), ErrorCode::Io, path, "header has no column 't' (seconds per frame)");
-  const std::size_t c = static_cast<std::size_t>(column - header.begin());
-  std::vector<double> times;
-  int number = 1;
-  while (std::getline(in, line)) {
-    ++number;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> fields = split(line);
-    const std::string where = "line " + std::to_string(number);
-    require(fields.size() > c, ErrorCode::Io, path, where + ": no field 't'");
-    char* end = nullptr;
-    const double t = std::strtod(fields[c].c_str(), &end);
-    require(!fields[c].empty() && end == fields[c].c_str() + fields[c].size() && std::isfinite(t),
-            ErrorCode::Io, path, where + ": 't' is not a finite number ('" + fields[c] + "')");
-    require(times.empty() || t > times.back(), ErrorCode::Io, path, where + ": times not increasing");
-    times.push_back(t);
-  }
-  require(!times.empty(), ErrorCode::Io, path, "no rows after the header");
-  return times;
-}
-
 NeedleTrackerOptions trackerOptions(const TrackNeedleArgs& args) {
   NeedleTrackerOptions o;
   o.hough = o.ransac = o.flow = o.kinematics = false;
@@ -266,7 +224,7 @@ int runTrackNeedle(const TrackNeedleArgs& args) {
   const KinematicParams calibration = readKinematicParams(*args.calibration);
   std::vector<FeedbackSample> feedback = readFeedbackCsv(*args.kinematics);
   const std::vector<double> timestamps =
-      args.timestamps ? readTimestamps(*args.timestamps) : std::vector<double>{};
+      args.timestamps ? readFrameTimesCsv(*args.timestamps) : std::vector<double>{};
 
   io::SourceOptions so;
   if (args.fps) so.fps = *args.fps;

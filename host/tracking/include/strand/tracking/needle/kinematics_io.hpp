@@ -25,4 +25,11 @@ struct FeedbackSample {
 std::vector<FeedbackSample> readFeedbackCsv(const std::string& path);
 void writeFeedbackCsv(const std::string& path, const std::vector<FeedbackSample>& samples);
 
+// Frame capture times (the --timestamps file of track-needle and
+// calibrate-needle): a CSV whose header names a column `t` (seconds on the
+// kinematics' clock), one row per frame, in order; other columns ignored.
+// Throws Io naming the file and line for a missing column, a non-finite or
+// non-increasing time, or no rows.
+std::vector<double> readFrameTimesCsv(const std::string& path);
+
 }  // namespace strand::tracking::needle
