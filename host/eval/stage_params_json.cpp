@@ -1,5 +1,7 @@
 #include "strand/eval/stage_params_json.hpp"
 
+#include "strand/convert.hpp"
+
 #include <array>
 
 #include "strand/error.hpp"
@@ -55,6 +57,10 @@ io::Json toJson(const RemapParams& p) {
           {"channels", p.channels}};
 }
 
+io::Json toJson(const ConvertParams& p) {
+  return {{"type", toString(p.type)}, {"layout", toString(p.layout)}, {"stride_bytes", p.strideBytes}};
+}
+
 io::Json toJson(const ProjectionCamera& c) {
   return {{"fx", c.fx},
           {"fy", c.fy},
@@ -81,8 +87,8 @@ io::Json asJson(const std::any& params, const std::string& stage) {
 }
 
 bool describedStage(const std::string& stage) {
-  for (const char* s :
-       {"frangi", "directional_blur", "optical_flow", "remap", "project", "deproject", "reproject"})
+  for (const char* s : {"convert", "frangi", "directional_blur", "optical_flow", "remap", "project",
+                        "deproject", "reproject"})
     if (stage == s) return true;
   return false;
 }
@@ -96,6 +102,7 @@ io::Json segmentationParamsJson(const FrangiParams& frangi, const std::optional<
 }
 
 io::Json stageParamsJson(const std::string& stage, const std::any& params) {
+  if (stage == "convert") return asJson<ConvertParams>(params, stage);
   if (stage == "frangi") return asJson<FrangiParams>(params, stage);
   if (stage == "directional_blur") return asJson<BlurParams>(params, stage);
   if (stage == "optical_flow") return asJson<FlowParams>(params, stage);

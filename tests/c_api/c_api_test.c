@@ -263,10 +263,13 @@ static float* runFrangi(strand_backend_kind kind, size_t index) {
     CHECK_OK(strand_frame_result_latency_ms(results[0], &latency));
     CHECK(latency > 0.0);
     CHECK_OK(strand_frame_result_stage_count(results[0], &stages));
-    CHECK(stages == 1);
+    /* The 8-bit view is converted on the device first, then Frangi runs. */
+    CHECK(stages == 2);
     CHECK_OK(strand_frame_result_stage_time(results[0], 0, &label, &ms));
+    CHECK(label && strcmp(label, "convert") == 0 && ms >= 0.0);
+    CHECK_OK(strand_frame_result_stage_time(results[0], 1, &label, &ms));
     CHECK(label && strcmp(label, "frangi") == 0 && ms >= 0.0);
-    CHECK_STATUS(strand_frame_result_stage_time(results[0], 1, &label, &ms), STRAND_ERROR_INVALID_ARGUMENT);
+    CHECK_STATUS(strand_frame_result_stage_time(results[0], 2, &label, &ms), STRAND_ERROR_INVALID_ARGUMENT);
     CHECK_OK(strand_frame_result_port_count(results[0], &ports));
     CHECK(ports == 1);
     CHECK_OK(strand_frame_result_port(results[0], 0, &byIndex));
@@ -497,7 +500,7 @@ static void testBlurPipeline(void) {
   CHECK(fabs(b[0] * d[1] - b[1] * d[0]) < 0.01 * lengths);
   size_t stages = 0;
   CHECK_OK(strand_frame_result_stage_count(result, &stages));
-  CHECK(stages == 2);
+  CHECK(stages == 3); /* convert, frangi, directional_blur */
   CHECK_OK(strand_frame_result_destroy(result));
   CHECK_OK(strand_pipeline_destroy(pipeline));
   CHECK_OK(strand_device_destroy(device));
@@ -626,12 +629,13 @@ static void testThreads(void) {
   strand_stage* stage = NULL;
   strand_frangi_params bad = strand_frangi_params_default();
   bad.sigmas[0] = -3.0f;
+  /* The shared device first: a call that succeeds clears the last error. */
+  strand_device* shared = NULL;
+  CHECK_STATUS(strand_device_create(STRAND_BACKEND_CPU, 0, &shared), STRAND_OK);
   CHECK_STATUS(strand_stage_create_frangi(&bad, &stage), STRAND_ERROR_INVALID_ARGUMENT);
   char mine[256];
   snprintf(mine, sizeof mine, "%s", strand_last_error());
 
-  strand_device* shared = NULL;
-  CHECK_STATUS(strand_device_create(STRAND_BACKEND_CPU, 0, &shared), STRAND_OK);
   for (int round = 0; round < 2; ++round) {
     ThreadRun runs[2];
     pthread_t threads[2];
@@ -647,10 +651,11 @@ static void testThreads(void) {
       CHECK(strstr(runs[i].error, "beta") != NULL);
     }
   }
-  strand_device_destroy(shared);
-  /* This thread's message is still its own. */
+  /* This thread's message is still its own (checked before the destroy,
+   * whose success clears it). */
   CHECK(strcmp(strand_last_error(), mine) == 0);
   CHECK(strstr(mine, "sigma") != NULL);
+  strand_device_destroy(shared);
   free(expected);
 }
 

@@ -44,7 +44,8 @@ def test_two_frames_in_flight_match_the_one_call_function(cpu):
         one = strand.frangi(f, device=cpu, sigmas=[2.0], c="auto", blur=strand.BlurParams(sigma=1.5))
         assert np.array_equal(r["outputs"]["vesselness"], one["vesselness"])
         assert np.array_equal(r["outputs"]["blurred_direction"], one["blurred_direction"])
-        assert set(r["timings"]) == {"frangi", "directional_blur"} and r["latency_ms"] > 0
+        # The array goes in as an image view: converted on the device first.
+        assert set(r["timings"]) == {"convert", "frangi", "directional_blur"} and r["latency_ms"] > 0
     # Frames differ, so do results (the slots are not mixed up).
     assert not np.array_equal(results[0]["outputs"]["vesselness"], results[1]["outputs"]["vesselness"])
     stats = {s["path"]: s for s in p.latency()}
