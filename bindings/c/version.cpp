@@ -1,6 +1,6 @@
 // The library's version: the engine's (strand/version.hpp, project(VERSION)).
-#include "boundary.hpp"
 #include "strand/version.hpp"
+#include "boundary.hpp"
 
 extern "C" {
 

@@ -1,9 +1,9 @@
 // The plugin libgststrand.so: strandfrangi and strandflow.
 #include <gst/gst.h>
 
+#include "strand/version.hpp"
 #include "strand_flow_element.hpp"
 #include "strand_frangi_element.hpp"
-#include "strand/version.hpp"
 
 GST_DEBUG_CATEGORY(strand_gst_debug);
 
