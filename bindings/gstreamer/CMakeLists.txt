@@ -20,8 +20,7 @@ add_library(gststrand MODULE
   ${CMAKE_CURRENT_SOURCE_DIR}/property_enums.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/settings_parse.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/video_formats.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/vesselness_overlay.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/flow_colour_wheel.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/vesselness_overlay.cpp)
 target_include_directories(gststrand PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gststrand PRIVATE strand_engine PkgConfig::GST strand_warnings)
 target_compile_definitions(gststrand PRIVATE PACKAGE="strand"

@@ -2,6 +2,7 @@
 
 #include <gst/video/video.h>
 
+#include <array>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -9,13 +10,14 @@
 #include <optional>
 #include <string>
 
-#include "flow_colour_wheel.hpp"
 #include "frame_stream.hpp"
 #include "mapped_frame.hpp"
+#include "property_binding.hpp"
 #include "property_enums.hpp"
 #include "settings_parse.hpp"
 #include "sink_events.hpp"
 #include "strand/error.hpp"
+#include "strand/flow_colour.hpp"
 #include "strand/pipeline.hpp"
 #include "strand/stages.hpp"
 #include "video_formats.hpp"
@@ -79,6 +81,24 @@ enum {
   PROP_LATENCY_MEDIAN_MS,
 };
 
+using S = FlowSettings;
+using P = FlowParams;
+// The settable properties; the latency ones are read-only and answered apart.
+constexpr std::array kFlowProperties{
+    bindField<S, &S::backend>(PROP_BACKEND),
+    bindField<S, &S::device>(PROP_DEVICE),
+    bindField<S, &S::params, &P::alpha>(PROP_ALPHA),
+    bindField<S, &S::params, &P::gamma>(PROP_GAMMA),
+    bindField<S, &S::params, &P::eta>(PROP_ETA),
+    bindField<S, &S::params, &P::levels>(PROP_LEVELS),
+    bindField<S, &S::params, &P::outerIterations>(PROP_ITERATIONS),
+    bindField<S, &S::params, &P::sorIterations>(PROP_SOR_ITERATIONS),
+    bindField<S, &S::params, &P::presmooth>(PROP_PRESMOOTH),
+    bindField<S, &S::maxMagnitude>(PROP_MAX_MAGNITUDE),
+    bindField<S, &S::output>(PROP_OUTPUT),
+    bindField<S, &S::framesInFlight>(PROP_FRAMES_IN_FLIGHT),
+};
+
 GstStaticPadTemplate sinkTemplate = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(STRAND_GST_INPUT_FORMATS)));
 GstStaticPadTemplate srcTemplate = GST_STATIC_PAD_TEMPLATE(
@@ -96,49 +116,10 @@ void flowSetProperty(GObject* object, guint id, const GValue* value, GParamSpec*
   if (id == PROP_LATENCY_MS || id == PROP_LATENCY_MEDIAN_MS) return;
   if (!settableNow(GST_ELEMENT(self), pspec)) return;
   GST_OBJECT_LOCK(self);
-  FlowSettings& s = self->state.settings;
-  switch (id) {
-    case PROP_BACKEND:
-      s.backend = static_cast<BackendKind>(g_value_get_enum(value));
-      break;
-    case PROP_DEVICE:
-      s.device = g_value_get_int(value);
-      break;
-    case PROP_ALPHA:
-      s.params.alpha = static_cast<float>(g_value_get_double(value));
-      break;
-    case PROP_GAMMA:
-      s.params.gamma = static_cast<float>(g_value_get_double(value));
-      break;
-    case PROP_ETA:
-      s.params.eta = static_cast<float>(g_value_get_double(value));
-      break;
-    case PROP_LEVELS:
-      s.params.levels = g_value_get_int(value);
-      break;
-    case PROP_ITERATIONS:
-      s.params.outerIterations = g_value_get_int(value);
-      break;
-    case PROP_SOR_ITERATIONS:
-      s.params.sorIterations = g_value_get_int(value);
-      break;
-    case PROP_PRESMOOTH:
-      s.params.presmooth = static_cast<float>(g_value_get_double(value));
-      break;
-    case PROP_MAX_MAGNITUDE:
-      s.maxMagnitude = g_value_get_double(value);
-      break;
-    case PROP_OUTPUT:
-      s.output = static_cast<FlowOutput>(g_value_get_enum(value));
-      break;
-    case PROP_FRAMES_IN_FLIGHT:
-      s.framesInFlight = g_value_get_int(value);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
-      break;
-  }
+  const bool known =
+      setBoundProperty<FlowSettings>(std::span{kFlowProperties}, id, self->state.settings, value);
   GST_OBJECT_UNLOCK(self);
+  if (!known) G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
   if (id == PROP_OUTPUT) gst_base_transform_reconfigure_src(GST_BASE_TRANSFORM(self));
 }
 
@@ -147,49 +128,10 @@ void flowGetProperty(GObject* object, guint id, GValue* value, GParamSpec* pspec
   if (id == PROP_LATENCY_MS) return g_value_set_double(value, self->state.stream.lastLatencyMs());
   if (id == PROP_LATENCY_MEDIAN_MS) return g_value_set_double(value, self->state.stream.medianLatencyMs());
   GST_OBJECT_LOCK(self);
-  const FlowSettings& s = self->state.settings;
-  switch (id) {
-    case PROP_BACKEND:
-      g_value_set_enum(value, static_cast<gint>(s.backend));
-      break;
-    case PROP_DEVICE:
-      g_value_set_int(value, s.device);
-      break;
-    case PROP_ALPHA:
-      g_value_set_double(value, s.params.alpha);
-      break;
-    case PROP_GAMMA:
-      g_value_set_double(value, s.params.gamma);
-      break;
-    case PROP_ETA:
-      g_value_set_double(value, s.params.eta);
-      break;
-    case PROP_LEVELS:
-      g_value_set_int(value, s.params.levels);
-      break;
-    case PROP_ITERATIONS:
-      g_value_set_int(value, s.params.outerIterations);
-      break;
-    case PROP_SOR_ITERATIONS:
-      g_value_set_int(value, s.params.sorIterations);
-      break;
-    case PROP_PRESMOOTH:
-      g_value_set_double(value, s.params.presmooth);
-      break;
-    case PROP_MAX_MAGNITUDE:
-      g_value_set_double(value, s.maxMagnitude);
-      break;
-    case PROP_OUTPUT:
-      g_value_set_enum(value, static_cast<gint>(s.output));
-      break;
-    case PROP_FRAMES_IN_FLIGHT:
-      g_value_set_int(value, s.framesInFlight);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
-      break;
-  }
+  const bool known =
+      getBoundProperty<FlowSettings>(std::span{kFlowProperties}, id, self->state.settings, value);
   GST_OBJECT_UNLOCK(self);
+  if (!known) G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
 }
 
 FlowOutput outputOf(GstStrandFlow* self) {
@@ -274,7 +216,9 @@ gboolean flowSetCaps(GstBaseTransform* trans, GstCaps* incaps, GstCaps* outcaps)
       try {
         MappedFrame picture(outInfo, out, GST_MAP_WRITE, "strandflow output");
         GstVideoFrame& f = picture.frame();
-        drawFlowColourWheel(flow, maxMagnitude, GST_VIDEO_FRAME_FORMAT(&f) == GST_VIDEO_FORMAT_BGRx,
+        const auto order =
+            GST_VIDEO_FRAME_FORMAT(&f) == GST_VIDEO_FORMAT_BGRx ? ColourOrder::Bgr : ColourOrder::Rgb;
+        drawFlowColourWheel(flow, maxMagnitude, order, 4,
                             static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&f, 0)),
                             GST_VIDEO_FRAME_PLANE_STRIDE(&f, 0));
       } catch (...) {

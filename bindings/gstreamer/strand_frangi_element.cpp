@@ -2,6 +2,7 @@
 
 #include <gst/video/video.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 
 #include "frame_stream.hpp"
 #include "mapped_frame.hpp"
+#include "property_binding.hpp"
 #include "property_enums.hpp"
 #include "settings_parse.hpp"
 #include "sink_events.hpp"
@@ -105,6 +107,20 @@ enum {
   PROP_LATENCY_MEDIAN_MS,
 };
 
+using S = FrangiSettings;
+// The settable properties; the latency ones are read-only and answered apart.
+constexpr std::array kFrangiProperties{
+    bindField<S, &S::backend>(PROP_BACKEND),
+    bindField<S, &S::device>(PROP_DEVICE),
+    bindField<S, &S::sigmas>(PROP_SIGMAS),
+    bindField<S, &S::polarity>(PROP_POLARITY),
+    bindField<S, &S::c>(PROP_C),
+    bindField<S, &S::blur>(PROP_BLUR),
+    bindField<S, &S::blurSigma>(PROP_BLUR_SIGMA),
+    bindField<S, &S::output>(PROP_OUTPUT),
+    bindField<S, &S::framesInFlight>(PROP_FRAMES_IN_FLIGHT),
+};
+
 GstStaticPadTemplate sinkTemplate = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(STRAND_GST_INPUT_FORMATS)));
 GstStaticPadTemplate srcTemplate = GST_STATIC_PAD_TEMPLATE(
@@ -122,40 +138,10 @@ void frangiSetProperty(GObject* object, guint id, const GValue* value, GParamSpe
   if (id == PROP_LATENCY_MS || id == PROP_LATENCY_MEDIAN_MS) return;
   if (!settableNow(GST_ELEMENT(self), pspec)) return;
   GST_OBJECT_LOCK(self);
-  FrangiSettings& s = self->state.settings;
-  switch (id) {
-    case PROP_BACKEND:
-      s.backend = static_cast<BackendKind>(g_value_get_enum(value));
-      break;
-    case PROP_DEVICE:
-      s.device = g_value_get_int(value);
-      break;
-    case PROP_SIGMAS:
-      s.sigmas = g_value_get_string(value) ? g_value_get_string(value) : "";
-      break;
-    case PROP_POLARITY:
-      s.polarity = static_cast<Polarity>(g_value_get_enum(value));
-      break;
-    case PROP_C:
-      s.c = g_value_get_double(value);
-      break;
-    case PROP_BLUR:
-      s.blur = static_cast<FrangiBlur>(g_value_get_enum(value));
-      break;
-    case PROP_BLUR_SIGMA:
-      s.blurSigma = g_value_get_double(value);
-      break;
-    case PROP_OUTPUT:
-      s.output = static_cast<FrangiOutput>(g_value_get_enum(value));
-      break;
-    case PROP_FRAMES_IN_FLIGHT:
-      s.framesInFlight = g_value_get_int(value);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
-      break;
-  }
+  const bool known =
+      setBoundProperty<FrangiSettings>(std::span{kFrangiProperties}, id, self->state.settings, value);
   GST_OBJECT_UNLOCK(self);
+  if (!known) G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
   if (id == PROP_OUTPUT) gst_base_transform_reconfigure_src(GST_BASE_TRANSFORM(self));
 }
 
@@ -164,40 +150,10 @@ void frangiGetProperty(GObject* object, guint id, GValue* value, GParamSpec* psp
   if (id == PROP_LATENCY_MS) return g_value_set_double(value, self->state.stream.lastLatencyMs());
   if (id == PROP_LATENCY_MEDIAN_MS) return g_value_set_double(value, self->state.stream.medianLatencyMs());
   GST_OBJECT_LOCK(self);
-  const FrangiSettings& s = self->state.settings;
-  switch (id) {
-    case PROP_BACKEND:
-      g_value_set_enum(value, static_cast<gint>(s.backend));
-      break;
-    case PROP_DEVICE:
-      g_value_set_int(value, s.device);
-      break;
-    case PROP_SIGMAS:
-      g_value_set_string(value, s.sigmas.c_str());
-      break;
-    case PROP_POLARITY:
-      g_value_set_enum(value, static_cast<gint>(s.polarity));
-      break;
-    case PROP_C:
-      g_value_set_double(value, s.c);
-      break;
-    case PROP_BLUR:
-      g_value_set_enum(value, static_cast<gint>(s.blur));
-      break;
-    case PROP_BLUR_SIGMA:
-      g_value_set_double(value, s.blurSigma);
-      break;
-    case PROP_OUTPUT:
-      g_value_set_enum(value, static_cast<gint>(s.output));
-      break;
-    case PROP_FRAMES_IN_FLIGHT:
-      g_value_set_int(value, s.framesInFlight);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
-      break;
-  }
+  const bool known =
+      getBoundProperty<FrangiSettings>(std::span{kFrangiProperties}, id, self->state.settings, value);
   GST_OBJECT_UNLOCK(self);
+  if (!known) G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
 }
 
 FrangiOutput outputOf(GstStrandFrangi* self) {

@@ -36,10 +36,6 @@ float leFloat(const unsigned char* p) {
 
 }  // namespace
 
-bool isKnownFlow(float u, float v) {
-  return std::isfinite(u) && std::isfinite(v) && std::fabs(u) <= 1e9f && std::fabs(v) <= 1e9f;
-}
-
 Image readFlo(const std::string& path) {
   require(std::filesystem::exists(path), ErrorCode::Io, path, "no such file");
   require(std::filesystem::is_regular_file(path), ErrorCode::Io, path, "not a regular file");

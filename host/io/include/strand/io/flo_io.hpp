@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "strand/flow_colour.hpp"
 #include "strand/image.hpp"
 
 namespace strand::io {
@@ -17,8 +18,7 @@ Image readFlo(const std::string& path);
 // count and Io when the file cannot be written.
 void writeFlo(const std::string& path, const Image& flow);
 
-// False for the Middlebury "unknown" marker (|u| or |v| > 1e9) and for
-// non-finite components.
-bool isKnownFlow(float u, float v);
+// The Middlebury "unknown" test, from the engine (strand/flow_colour.hpp).
+using strand::isKnownFlow;
 
 }  // namespace strand::io

@@ -1,4 +1,4 @@
-#include "flow_colour_wheel.hpp"
+#include "strand/flow_colour.hpp"
 
 #include <algorithm>
 #include <array>
@@ -7,7 +7,7 @@
 
 #include "strand/error.hpp"
 
-namespace strand::gst {
+namespace strand {
 namespace {
 
 constexpr float kPi = 3.14159265f;
@@ -26,30 +26,41 @@ std::vector<std::array<float, 3>> makeWheel() {
   return w;
 }
 
+float largestKnownMagnitude(const Image& flow) {
+  float maxRad = 0.0f;
+  for (int y = 0; y < flow.height(); ++y)
+    for (int x = 0; x < flow.width(); ++x) {
+      const float u = flow.at(x, y, 0), v = flow.at(x, y, 1);
+      if (isKnownFlow(u, v)) maxRad = std::max(maxRad, std::hypot(u, v));
+    }
+  return maxRad > 0.0f && std::isfinite(maxRad) ? maxRad : 1.0f;
+}
+
 }  // namespace
 
-void drawFlowColourWheel(const Image& flow, float maxMagnitude, bool bgr, std::uint8_t* dst,
-                         std::size_t strideBytes) {
+bool isKnownFlow(float u, float v) {
+  return std::isfinite(u) && std::isfinite(v) && std::fabs(u) <= 1e9f && std::fabs(v) <= 1e9f;
+}
+
+void drawFlowColourWheel(const Image& flow, float maxMagnitude, ColourOrder order, int pixelBytes,
+                         std::uint8_t* dst, std::size_t strideBytes) {
   require(!flow.empty() && flow.channels() == 2, ErrorCode::InvalidImage, "flow picture",
           "expected a 2-channel flow field");
+  require(pixelBytes == 3 || pixelBytes == 4, ErrorCode::InvalidArgument, "flow picture",
+          "pixelBytes must be 3 or 4");
+  require(dst != nullptr && strideBytes >= static_cast<std::size_t>(pixelBytes) * flow.width(),
+          ErrorCode::InvalidArgument, "flow picture", "destination row too short");
   static const std::vector<std::array<float, 3>> wheel = makeWheel();
   const int ncols = static_cast<int>(wheel.size());
-  float maxRad = maxMagnitude;
-  if (!(maxRad > 0.0f)) {
-    maxRad = 0.0f;
-    for (int y = 0; y < flow.height(); ++y)
-      for (int x = 0; x < flow.width(); ++x)
-        maxRad = std::max(maxRad, std::hypot(flow.at(x, y, 0), flow.at(x, y, 1)));
-    if (!(maxRad > 0.0f) || !std::isfinite(maxRad)) maxRad = 1.0f;
-  }
+  const float maxRad = maxMagnitude > 0.0f ? maxMagnitude : largestKnownMagnitude(flow);
   for (int y = 0; y < flow.height(); ++y) {
     std::uint8_t* row = dst + static_cast<std::size_t>(y) * strideBytes;
     for (int x = 0; x < flow.width(); ++x) {
-      std::uint8_t* px = row + 4 * x;
+      std::uint8_t* px = row + static_cast<std::size_t>(pixelBytes) * x;
       px[0] = px[1] = px[2] = 0;
-      px[3] = 255;
+      if (pixelBytes == 4) px[3] = 255;
       const float u = flow.at(x, y, 0), v = flow.at(x, y, 1);
-      if (!std::isfinite(u) || !std::isfinite(v)) continue;
+      if (!isKnownFlow(u, v)) continue;
       const float fx = u / maxRad, fy = v / maxRad;
       const float rad = std::sqrt(fx * fx + fy * fy);
       const float a = std::atan2(-fy, -fx) / kPi;
@@ -61,10 +72,10 @@ void drawFlowColourWheel(const Image& flow, float maxMagnitude, bool bgr, std::u
         float col = (1.0f - f) * wheel[k0][c] + f * wheel[k1][c];
         // Saturation grows with the magnitude; beyond maxMagnitude it dims.
         col = rad <= 1.0f ? 1.0f - rad * (1.0f - col) : col * 0.75f;
-        px[bgr ? 2 - c : c] = static_cast<std::uint8_t>(std::lround(255.0f * col));
+        px[order == ColourOrder::Bgr ? 2 - c : c] = static_cast<std::uint8_t>(std::lround(255.0f * col));
       }
     }
   }
 }
 
-}  // namespace strand::gst
+}  // namespace strand
