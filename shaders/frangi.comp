@@ -40,26 +40,33 @@ void main() {
   const int x0 = int(gl_GlobalInvocationID.x) * PIX, y = int(gl_GlobalInvocationID.y);
   if (x0 >= p.width || y >= p.height) return;
   const int r = p.radius, n = 2 * r + 1, base = y * p.width;
-  // f[o] = f(x0 + o - j) for the current tap j, starting at j = -r.
-  float f[PIX];
-  for (int o = 0; o < PIX; ++o) f[o] = src[base + reflect_index(x0 + o + r, p.width)];
-  float a0[PIX], a1[PIX], a2[PIX];
+  // Even g0, g2 take f(x - j) + f(x + j), odd g1 f(x - j) - f(x + j), as in
+  // engine/cpu/frangi.cpp: lo[o] = f(x0 + o - j), hi[o] = f(x0 + o + j) for
+  // the current tap j >= 1, each sliding one pixel per tap.
+  const float g00 = taps[p.tapOffset + r], g20 = taps[p.tapOffset + 2 * n + r];
+  float lo[PIX], hi[PIX], a0[PIX], a1[PIX], a2[PIX];
   for (int o = 0; o < PIX; ++o) {
-    a0[o] = 0.0;
+    const float c = src[base + reflect_index(x0 + o, p.width)];
+    a0[o] = c * g00;
     a1[o] = 0.0;
-    a2[o] = 0.0;
+    a2[o] = c * g20;
+    lo[o] = src[base + reflect_index(x0 + o - 1, p.width)];
+    hi[o] = src[base + reflect_index(x0 + o + 1, p.width)];
   }
-  for (int j = -r; j <= r; ++j) {
-    const float g0 = taps[p.tapOffset + j + r];
-    const float g1 = taps[p.tapOffset + n + j + r];
-    const float g2 = taps[p.tapOffset + 2 * n + j + r];
+  for (int j = 1; j <= r; ++j) {
+    const float g0 = taps[p.tapOffset + r + j];
+    const float g1 = taps[p.tapOffset + n + r + j];
+    const float g2 = taps[p.tapOffset + 2 * n + r + j];
     for (int o = 0; o < PIX; ++o) {
-      a0[o] += f[o] * g0;
-      a1[o] += f[o] * g1;
-      a2[o] += f[o] * g2;
+      const float s = lo[o] + hi[o], d = lo[o] - hi[o];
+      a0[o] += s * g0;
+      a1[o] += d * g1;
+      a2[o] += s * g2;
     }
-    for (int o = PIX - 1; o > 0; --o) f[o] = f[o - 1];
-    f[0] = src[base + reflect_index(x0 - j - 1, p.width)];
+    for (int o = PIX - 1; o > 0; --o) lo[o] = lo[o - 1];
+    lo[0] = src[base + reflect_index(x0 - j - 1, p.width)];
+    for (int o = 0; o < PIX - 1; ++o) hi[o] = hi[o + 1];
+    hi[PIX - 1] = src[base + reflect_index(x0 + PIX + j, p.width)];
   }
   const int plane = p.width * p.height;
   for (int o = 0; o < PIX; ++o) {
@@ -98,38 +105,52 @@ void main() {
   const int r = p.radius, n = 2 * r + 1, plane = p.width * p.height;
   float s = 0.0;
   if (inside) {
-    // r0/r1/r2[o] = plane value at row y0 + o - j, starting at j = -r.
-    float r0[PIX_COLS], r1[PIX_COLS], r2[PIX_COLS];
-    for (int o = 0; o < PIX_COLS; ++o) {
-      const int q = reflect_index(y0 + o + r, p.height) * p.width + x;
-      r0[o] = rows[q];
-      r1[o] = rows[plane + q];
-      r2[o] = rows[2 * plane + q];
-    }
+    // The row pass's pairing along y: lo*[o] = plane value at row y0 + o - j,
+    // hi*[o] at row y0 + o + j, for the current tap j >= 1.
+    const float g00 = taps[p.tapOffset + r], g20 = taps[p.tapOffset + 2 * n + r];
+    float lo0[PIX_COLS], lo1[PIX_COLS], lo2[PIX_COLS], hi0[PIX_COLS], hi1[PIX_COLS], hi2[PIX_COLS];
     float hxx[PIX_COLS], hxy[PIX_COLS], hyy[PIX_COLS];
     for (int o = 0; o < PIX_COLS; ++o) {
-      hxx[o] = 0.0;
+      const int q = reflect_index(y0 + o, p.height) * p.width + x;
+      hxx[o] = rows[2 * plane + q] * g00;
       hxy[o] = 0.0;
-      hyy[o] = 0.0;
+      hyy[o] = rows[q] * g20;
+      const int ql = reflect_index(y0 + o - 1, p.height) * p.width + x;
+      const int qh = reflect_index(y0 + o + 1, p.height) * p.width + x;
+      lo0[o] = rows[ql];
+      lo1[o] = rows[plane + ql];
+      lo2[o] = rows[2 * plane + ql];
+      hi0[o] = rows[qh];
+      hi1[o] = rows[plane + qh];
+      hi2[o] = rows[2 * plane + qh];
     }
-    for (int j = -r; j <= r; ++j) {
-      const float g0 = taps[p.tapOffset + j + r];
-      const float g1 = taps[p.tapOffset + n + j + r];
-      const float g2 = taps[p.tapOffset + 2 * n + j + r];
+    for (int j = 1; j <= r; ++j) {
+      const float g0 = taps[p.tapOffset + r + j];
+      const float g1 = taps[p.tapOffset + n + r + j];
+      const float g2 = taps[p.tapOffset + 2 * n + r + j];
       for (int o = 0; o < PIX_COLS; ++o) {
-        hxx[o] += r2[o] * g0;
-        hxy[o] += r1[o] * g1;
-        hyy[o] += r0[o] * g2;
+        hxx[o] += (lo2[o] + hi2[o]) * g0;
+        hxy[o] += (lo1[o] - hi1[o]) * g1;
+        hyy[o] += (lo0[o] + hi0[o]) * g2;
       }
       for (int o = PIX_COLS - 1; o > 0; --o) {
-        r0[o] = r0[o - 1];
-        r1[o] = r1[o - 1];
-        r2[o] = r2[o - 1];
+        lo0[o] = lo0[o - 1];
+        lo1[o] = lo1[o - 1];
+        lo2[o] = lo2[o - 1];
       }
-      const int q = reflect_index(y0 - j - 1, p.height) * p.width + x;
-      r0[0] = rows[q];
-      r1[0] = rows[plane + q];
-      r2[0] = rows[2 * plane + q];
+      const int ql = reflect_index(y0 - j - 1, p.height) * p.width + x;
+      lo0[0] = rows[ql];
+      lo1[0] = rows[plane + ql];
+      lo2[0] = rows[2 * plane + ql];
+      for (int o = 0; o < PIX_COLS - 1; ++o) {
+        hi0[o] = hi0[o + 1];
+        hi1[o] = hi1[o + 1];
+        hi2[o] = hi2[o + 1];
+      }
+      const int qh = reflect_index(y0 + PIX_COLS + j, p.height) * p.width + x;
+      hi0[PIX_COLS - 1] = rows[qh];
+      hi1[PIX_COLS - 1] = rows[plane + qh];
+      hi2[PIX_COLS - 1] = rows[2 * plane + qh];
     }
     for (int o = 0; o < PIX_COLS; ++o) {
       if (y0 + o < p.height) {

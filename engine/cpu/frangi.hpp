@@ -13,7 +13,7 @@ struct FrangiOutputs {
 };
 
 // Runs every scale of params over src (w*h, values in [0,1]).
-// scratch must hold 6*w*h floats.
+// scratch must hold 3*w*h floats (used only with c = auto).
 void frangi(const float* src, int width, int height, const FrangiParams& params, float* scratch,
             const FrangiOutputs& out);
 

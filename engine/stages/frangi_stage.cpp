@@ -21,7 +21,7 @@ class FrangiStage final : public BackendStage<FrangiParams, gpu::encodeFrangi> {
  private:
   void computeCpu(StageContext& ctx) override {
     const int w = ctx.width(), h = ctx.height();
-    Buffer scratch = ctx.scratch("scratch", 6 * static_cast<std::size_t>(w) * h * sizeof(float));
+    Buffer scratch = ctx.scratch("scratch", 3 * static_cast<std::size_t>(w) * h * sizeof(float));
     Buffer src = ctx.input("image").buffer;
     Buffer v = ctx.output("vesselness").buffer, d = ctx.output("direction").buffer;
     Buffer s = ctx.output("scale").buffer;
