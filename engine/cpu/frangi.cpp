@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "core/frangi_math.hpp"
@@ -73,40 +74,64 @@ STRAND_CPU_HOT void rowLine(const float* __restrict pad, int w, int r, const flo
 
 // Column pass of one row from the 2r+1 row-pass rows around it (rows[j + r]
 // is row y + j): Hxx = g0(y) * r2, Hxy = g1(y) * r1, Hyy = g2(y) * r0, each
-// times sigma^2 at the end (as the GPU twins do).
+// times sigma^2 at the end (as the GPU twins do). 16 pixels at a time in
+// GCC vector registers (8 floats each, two SSE halves in the baseline
+// clone) that stay in registers across the taps; GCC's own vectoriser
+// leaves this loop nest scalar.
+// The load/store lambdas pass vectors by value, which -Wpsabi flags in the
+// baseline clone; they are local and inlined, so no ABI boundary is crossed.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
 STRAND_CPU_HOT void columnLine(const float* const* r0, const float* const* r1, const float* const* r2, int w,
                                int r, const float* g0, const float* g1, const float* g2, float sigma2,
-                               float* __restrict hxx, float* __restrict hxy, float* __restrict hyy) {
-  {
-    const float* __restrict q0 = r0[r];
-    const float* __restrict q2 = r2[r];
-    for (int x = 0; x < w; ++x) {
-      hxx[x] = q2[x] * g0[0];
-      hxy[x] = 0.0f;
-      hyy[x] = q0[x] * g2[0];
+                               float* hxx, float* hxy, float* hyy) {
+  using V = float __attribute__((vector_size(32)));
+  constexpr int L = 8;
+  auto load = [](const float* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  auto store = [](float* p, V v) { std::memcpy(p, &v, sizeof v); };
+  int x0 = 0;
+  for (; x0 + 2 * L <= w; x0 += 2 * L) {
+    V ax0 = load(r2[r] + x0) * g0[0], ax1 = load(r2[r] + x0 + L) * g0[0];
+    V ay0 = V{}, ay1 = V{};
+    V az0 = load(r0[r] + x0) * g2[0], az1 = load(r0[r] + x0 + L) * g2[0];
+    for (int j = 1; j <= r; ++j) {
+      // The row pass's pairing along y: row y - j is f(y - j).
+      const float *m0 = r0[r - j] + x0, *p0 = r0[r + j] + x0;
+      const float *m1 = r1[r - j] + x0, *p1 = r1[r + j] + x0;
+      const float *m2 = r2[r - j] + x0, *p2 = r2[r + j] + x0;
+      const float a = g0[j], b = g1[j], e = g2[j];
+      ax0 += (load(m2) + load(p2)) * a;
+      ax1 += (load(m2 + L) + load(p2 + L)) * a;
+      ay0 += (load(m1) - load(p1)) * b;
+      ay1 += (load(m1 + L) - load(p1 + L)) * b;
+      az0 += (load(m0) + load(p0)) * e;
+      az1 += (load(m0 + L) + load(p0 + L)) * e;
     }
+    store(hxx + x0, ax0 * sigma2);
+    store(hxx + x0 + L, ax1 * sigma2);
+    store(hxy + x0, ay0 * sigma2);
+    store(hxy + x0 + L, ay1 * sigma2);
+    store(hyy + x0, az0 * sigma2);
+    store(hyy + x0 + L, az1 * sigma2);
   }
-  for (int j = 1; j <= r; ++j) {
-    // The row pass's pairing along y: row y - j is f(y - j).
-    const float* __restrict m0 = r0[r - j];
-    const float* __restrict p0 = r0[r + j];
-    const float* __restrict m1 = r1[r - j];
-    const float* __restrict p1 = r1[r + j];
-    const float* __restrict m2 = r2[r - j];
-    const float* __restrict p2 = r2[r + j];
-    const float a = g0[j], b = g1[j], e = g2[j];
-    for (int x = 0; x < w; ++x) {
-      hxx[x] += (m2[x] + p2[x]) * a;
-      hxy[x] += (m1[x] - p1[x]) * b;
-      hyy[x] += (m0[x] + p0[x]) * e;
+  for (; x0 < w; ++x0) {  // the same sums, one pixel at a time
+    float ax = r2[r][x0] * g0[0], ay = 0.0f, az = r0[r][x0] * g2[0];
+    for (int j = 1; j <= r; ++j) {
+      ax += (r2[r - j][x0] + r2[r + j][x0]) * g0[j];
+      ay += (r1[r - j][x0] - r1[r + j][x0]) * g1[j];
+      az += (r0[r - j][x0] + r0[r + j][x0]) * g2[j];
     }
-  }
-  for (int x = 0; x < w; ++x) {
-    hxx[x] *= sigma2;
-    hxy[x] *= sigma2;
-    hyy[x] *= sigma2;
+    hxx[x0] = ax * sigma2;
+    hxy[x0] = ay * sigma2;
+    hyy[x0] = az * sigma2;
   }
 }
+
+#pragma GCC diagnostic pop
 
 // Response of one row: V and V' = v1 V into row buffers. The per-pixel math
 // is branch-free and sits alone in this loop so that it vectorises.
