@@ -1,6 +1,7 @@
 #include "cpu/directional_blur.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "core/blur_math.hpp"
@@ -36,25 +37,101 @@ PaddedField pad(const float* src, int w, int h, int r) {
   return p;
 }
 
-// One window tap for a whole row of pixels (the loop over x vectorises).
-STRAND_CPU_HOT void signTapRow(int w, float g, const float* __restrict nx, const float* __restrict ny,
-                               float* __restrict vx, float* __restrict vy) {
-  for (int x = 0; x < w; ++x) signAccumulate(vx[x], vy[x], nx[x], ny[x], g);
-}
+// One output row, K * 8 pixels at a time: their running sums stay in GCC
+// vector registers (8 floats each) across the whole window, and every pixel
+// still visits its neighbours in Algorithm 1's order (centre, then raster),
+// with signAccumulate's / tensorAccumulate's operations in the same order.
+// Each tap depends on the previous one (the sign test reads the running
+// sum), so K independent vectors hide that latency; K = 1 takes the
+// remainder. The load/store lambdas pass vectors by value, which -Wpsabi
+// flags in the baseline clone; they are local and inlined, so no ABI
+// boundary is crossed.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+using V = float __attribute__((vector_size(32)));
+constexpr int kLanes = 8;
 
-STRAND_CPU_HOT void tensorTapRow(int w, float g, const float* __restrict nx, const float* __restrict ny,
-                                 float* __restrict vx, float* __restrict vy) {
-  for (int x = 0; x < w; ++x) {
-    vx[x] += g * nx[x];
-    vy[x] += g * ny[x];
+template <bool Sign, int K>
+[[gnu::always_inline]] inline void blurBlock(const float* fx, const float* fy, int stride, int r,
+                                             const float* win, int x0, float* vx, float* vy) {
+  auto load = [](const float* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  };
+  const int n = 2 * r + 1;
+  const std::size_t centre = static_cast<std::size_t>(r) * stride + r + x0;
+  const float g00 = win[static_cast<std::size_t>(r) * n + r];
+  V ax[K], ay[K];
+#pragma GCC unroll 16
+  for (int k = 0; k < K; ++k) {
+    ax[k] = Sign ? g00 * load(fx + centre + k * kLanes) : V{};
+    ay[k] = Sign ? g00 * load(fy + centre + k * kLanes) : V{};
+  }
+  for (int s = 0; s < n; ++s) {
+    for (int l = 0; l < n; ++l) {
+      if (Sign && s == r && l == r) continue;
+      const float g = win[static_cast<std::size_t>(s) * n + l];
+      const V gv = V{} + g;
+      const float* px = fx + static_cast<std::size_t>(s) * stride + l + x0;
+      const float* py = fy + static_cast<std::size_t>(s) * stride + l + x0;
+#pragma GCC unroll 16
+      for (int k = 0; k < K; ++k) {
+        const V nx = load(px + k * kLanes), ny = load(py + k * kLanes);
+        if constexpr (Sign) {
+          const V d = ax[k] * nx + ay[k] * ny;
+          const V sg = d > 0.0f ? gv : -gv;
+          ax[k] += sg * nx;
+          ay[k] += sg * ny;
+        } else {
+          ax[k] += gv * nx;
+          ay[k] += gv * ny;
+        }
+      }
+    }
+  }
+#pragma GCC unroll 16
+  for (int k = 0; k < K; ++k) {
+    std::memcpy(vx + x0 + k * kLanes, &ax[k], sizeof(V));
+    std::memcpy(vy + x0 + k * kLanes, &ay[k], sizeof(V));
   }
 }
+
+template <bool Sign>
+STRAND_CPU_HOT void blurRow(const float* fx, const float* fy, int stride, int w, int r, const float* win,
+                            float* vx, float* vy) {
+  constexpr int K = 8;
+  int x0 = 0;
+  for (; x0 + K * kLanes <= w; x0 += K * kLanes) blurBlock<Sign, K>(fx, fy, stride, r, win, x0, vx, vy);
+  for (; x0 + kLanes <= w; x0 += kLanes) blurBlock<Sign, 1>(fx, fy, stride, r, win, x0, vx, vy);
+  const int n = 2 * r + 1;
+  const std::size_t centre = static_cast<std::size_t>(r) * stride + r;
+  const float g00 = win[static_cast<std::size_t>(r) * n + r];
+  for (; x0 < w; ++x0) {  // the same sums, one pixel at a time
+    float ax = Sign ? g00 * fx[centre + x0] : 0.0f, ay = Sign ? g00 * fy[centre + x0] : 0.0f;
+    for (int s = 0; s < n; ++s) {
+      for (int l = 0; l < n; ++l) {
+        if (Sign && s == r && l == r) continue;
+        const float g = win[static_cast<std::size_t>(s) * n + l];
+        const std::size_t off = static_cast<std::size_t>(s) * stride + l + x0;
+        if constexpr (Sign) {
+          signAccumulate(ax, ay, fx[off], fy[off], g);
+        } else {
+          ax += g * fx[off];
+          ay += g * fy[off];
+        }
+      }
+    }
+    vx[x0] = ax;
+    vy[x0] = ay;
+  }
+}
+#pragma GCC diagnostic pop
 
 }  // namespace
 
 void directionalBlur(const float* src, float* dst, int w, int h, const BlurParams& params) {
   const int r = BlurParams::radiusFor(params.sigma);
-  const int n = 2 * r + 1;
   const std::vector<float> win = makeBlurWindow(params.sigma);
   PaddedField f = pad(src, w, h, r);
   if (params.mode == BlurMode::Tensor) {
@@ -67,36 +144,17 @@ void directionalBlur(const float* src, float* dst, int w, int h, const BlurParam
       f.y[i] = zy;
     }
   }
-  const float g00 = win[static_cast<std::size_t>(r) * n + r];
   parallelFor(h, [&](int y0, int y1) {
-    // One row at a time, every pixel of the row advanced through the window
-    // together: each pixel still visits its neighbours in Algorithm 1's
-    // order (centre, then raster), and the loop over x vectorises.
     std::vector<float> vx(static_cast<std::size_t>(w)), vy(static_cast<std::size_t>(w));
     for (int y = y0; y < y1; ++y) {
-      const std::size_t centre = static_cast<std::size_t>(y + r) * f.stride + r;
+      // Window origin (top-left neighbour) of the row's first pixel.
+      const std::size_t origin = static_cast<std::size_t>(y) * f.stride;
       if (params.mode == BlurMode::Sign) {
-        for (int x = 0; x < w; ++x) {
-          vx[x] = g00 * f.x[centre + x];
-          vy[x] = g00 * f.y[centre + x];
-        }
+        blurRow<true>(f.x.data() + origin, f.y.data() + origin, f.stride, w, r, win.data(), vx.data(),
+                      vy.data());
       } else {
-        std::fill(vx.begin(), vx.end(), 0.0f);
-        std::fill(vy.begin(), vy.end(), 0.0f);
-      }
-      for (int s = -r; s <= r; ++s) {
-        for (int l = -r; l <= r; ++l) {
-          const float g = win[static_cast<std::size_t>(s + r) * n + (l + r)];
-          const std::size_t off = static_cast<std::size_t>(y + r + s) * f.stride + (r + l);
-          const float* nx = f.x.data() + off;
-          const float* ny = f.y.data() + off;
-          if (params.mode == BlurMode::Sign) {
-            if (l == 0 && s == 0) continue;
-            signTapRow(w, g, nx, ny, vx.data(), vy.data());
-          } else {
-            tensorTapRow(w, g, nx, ny, vx.data(), vy.data());
-          }
-        }
+        blurRow<false>(f.x.data() + origin, f.y.data() + origin, f.stride, w, r, win.data(), vx.data(),
+                       vy.data());
       }
       float* out = dst + static_cast<std::size_t>(y) * w * 2;
       for (int x = 0; x < w; ++x) {
