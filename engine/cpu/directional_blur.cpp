@@ -12,28 +12,33 @@ namespace strand::cpu {
 namespace {
 
 // Planar copy of the field with an r-pixel border of nearest in-image
-// pixels, so the window loops need no bounds checks.
+// pixels, so the window loops need no bounds checks. Lives in the caller's
+// scratch: a fresh 2 x 8.5 MB per 1080p frame cost page faults and zeroing.
 struct PaddedField {
   int stride = 0;
-  std::vector<float> x, y;
+  std::size_t size = 0;
+  float* x = nullptr;
+  float* y = nullptr;
 };
 
-PaddedField pad(const float* src, int w, int h, int r) {
+PaddedField pad(const float* src, int w, int h, int r, float* scratch) {
   PaddedField p;
   p.stride = w + 2 * r;
-  const std::size_t n = static_cast<std::size_t>(p.stride) * (h + 2 * r);
-  p.x.resize(n);
-  p.y.resize(n);
-  for (int py = 0; py < h + 2 * r; ++py) {
-    const int sy = std::clamp(py - r, 0, h - 1);
-    for (int px = 0; px < p.stride; ++px) {
-      const int sx = std::clamp(px - r, 0, w - 1);
-      const std::size_t s = (static_cast<std::size_t>(sy) * w + sx) * 2;
-      const std::size_t d = static_cast<std::size_t>(py) * p.stride + px;
-      p.x[d] = src[s];
-      p.y[d] = src[s + 1];
+  p.size = static_cast<std::size_t>(p.stride) * (h + 2 * r);
+  p.x = scratch;
+  p.y = scratch + p.size;
+  parallelFor(h + 2 * r, [&](int y0, int y1) {
+    for (int py = y0; py < y1; ++py) {
+      const int sy = std::clamp(py - r, 0, h - 1);
+      for (int px = 0; px < p.stride; ++px) {
+        const int sx = std::clamp(px - r, 0, w - 1);
+        const std::size_t s = (static_cast<std::size_t>(sy) * w + sx) * 2;
+        const std::size_t d = static_cast<std::size_t>(py) * p.stride + px;
+        p.x[d] = src[s];
+        p.y[d] = src[s + 1];
+      }
     }
-  }
+  });
   return p;
 }
 
@@ -130,14 +135,24 @@ STRAND_CPU_HOT void blurRow(const float* fx, const float* fy, int stride, int w,
 
 }  // namespace
 
+std::size_t directionalBlurScratchFloats(int w, int h, const BlurParams& params) {
+  const int r = BlurParams::radiusFor(params.sigma);
+  return 2 * static_cast<std::size_t>(w + 2 * r) * static_cast<std::size_t>(h + 2 * r);
+}
+
 void directionalBlur(const float* src, float* dst, int w, int h, const BlurParams& params) {
+  std::vector<float> scratch(directionalBlurScratchFloats(w, h, params));
+  directionalBlur(src, dst, w, h, params, scratch.data());
+}
+
+void directionalBlur(const float* src, float* dst, int w, int h, const BlurParams& params, float* scratch) {
   const int r = BlurParams::radiusFor(params.sigma);
   const std::vector<float> win = makeBlurWindow(params.sigma);
-  PaddedField f = pad(src, w, h, r);
+  PaddedField f = pad(src, w, h, r, scratch);
   if (params.mode == BlurMode::Tensor) {
     // The double-angle vector of each pixel is the same for every window it
     // falls in: compute it once.
-    for (std::size_t i = 0; i < f.x.size(); ++i) {
+    for (std::size_t i = 0; i < f.size; ++i) {
       float zx = 0.0f, zy = 0.0f;
       tensorAccumulate(zx, zy, f.x[i], f.y[i], 1.0f);
       f.x[i] = zx;
@@ -150,11 +165,9 @@ void directionalBlur(const float* src, float* dst, int w, int h, const BlurParam
       // Window origin (top-left neighbour) of the row's first pixel.
       const std::size_t origin = static_cast<std::size_t>(y) * f.stride;
       if (params.mode == BlurMode::Sign) {
-        blurRow<true>(f.x.data() + origin, f.y.data() + origin, f.stride, w, r, win.data(), vx.data(),
-                      vy.data());
+        blurRow<true>(f.x + origin, f.y + origin, f.stride, w, r, win.data(), vx.data(), vy.data());
       } else {
-        blurRow<false>(f.x.data() + origin, f.y.data() + origin, f.stride, w, r, win.data(), vx.data(),
-                       vy.data());
+        blurRow<false>(f.x + origin, f.y + origin, f.stride, w, r, win.data(), vx.data(), vy.data());
       }
       float* out = dst + static_cast<std::size_t>(y) * w * 2;
       for (int x = 0; x < w; ++x) {

@@ -21,8 +21,10 @@ class DirectionalBlurStage final : public BackendStage<BlurParams, gpu::encodeDi
   void computeCpu(StageContext& ctx) override {
     const int w = ctx.width(), h = ctx.height();
     Buffer src = ctx.input("direction").buffer, dst = ctx.output("blurred_direction").buffer;
-    ctx.commands().hostTask(
-        [=, p = params()] { cpu::directionalBlur(cpu::hostData(src), cpu::hostData(dst), w, h, p); });
+    Buffer scratch = ctx.scratch("padded", cpu::directionalBlurScratchFloats(w, h, params()) * sizeof(float));
+    ctx.commands().hostTask([=, p = params()] {
+      cpu::directionalBlur(cpu::hostData(src), cpu::hostData(dst), w, h, p, cpu::hostData(scratch));
+    });
   }
 };
 
