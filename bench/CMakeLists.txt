@@ -17,7 +17,12 @@ add_executable(strand_microbench ${CMAKE_CURRENT_SOURCE_DIR}/frangi_microbench.c
 target_link_libraries(strand_microbench PRIVATE strand_bench_baseline strand_eval strand_io benchmark::benchmark
                                                 strand_warnings)
 
-set_target_properties(strand_bench strand_microbench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# The per-core float peak and memory bandwidth behind the roofline note.
+add_executable(strand_cpu_peak_bench ${CMAKE_CURRENT_SOURCE_DIR}/cpu_peak_bench.cpp)
+target_link_libraries(strand_cpu_peak_bench PRIVATE strand_warnings)
+
+set_target_properties(strand_bench strand_microbench strand_cpu_peak_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                                                                                      ${CMAKE_BINARY_DIR})
 
 # The stereo device stages (remap, project, deproject, reproject) on every
 # backend next to cv::remap, cv::projectPoints and cv::reprojectImageTo3D.

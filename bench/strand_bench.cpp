@@ -478,7 +478,7 @@ std::string Bench::targets() const {
 
   // cpu vs scikit-image and vs the OpenCV baseline, at 640x480.
   {
-    const std::string target = "640x480 frangi sigma=2: cpu >= 10x faster than skimage";
+    const std::string target = "640x480 frangi sigma=2: cpu >= 20x faster than skimage";
     const Row* cpu = find("frangi-1", "cpu", w, h);
     const Row* sk = find("frangi-1", "skimage", w, h);
     if (cpu && sk) {
@@ -486,7 +486,7 @@ std::string Bench::targets() const {
       rowFor(target,
              "skimage " + fmt("%.2f", sk->r.medianMs) + " ms / cpu " + fmt("%.2f", cpu->r.medianMs) +
                  " ms = " + fmt("%.1fx", speedup),
-             speedup >= 10.0);
+             speedup >= 20.0);
     } else {
       rowFor(target,
              missing(!have640 ? "640x480 not in --sizes"
@@ -495,19 +495,32 @@ std::string Bench::targets() const {
              std::nullopt);
     }
   }
-  for (const char* id : {"frangi-1", "frangi-5"}) {
-    const std::string target = std::string("640x480 ") + id + ": cpu no slower than OpenCV baseline" +
-                               (std::string(id) == "frangi-5" ? " (5 scales; extra)" : "");
-    const Row* cpu = find(id, "cpu", w, h);
-    const Row* cv = find(id, "opencv-baseline", w, h);
+  // cpu >= 2x faster than the OpenCV baseline (issue 12). The baseline has
+  // no blur, so "segment" (5 scales + blur) is set against its 5 scales.
+  struct BaselineTarget {
+    const char* cpuCase;
+    const char* baselineCase;
+    int width, height;
+    const char* note;
+  };
+  for (const BaselineTarget& b :
+       {BaselineTarget{"frangi-1", "frangi-1", 640, 480, ""},
+        BaselineTarget{"frangi-5", "frangi-5", 640, 480, " (5 scales; extra)"},
+        BaselineTarget{"segment", "frangi-5", 1920, 1080, " (cpu 5 scales + blur vs baseline 5 scales)"}}) {
+    const std::string size = std::to_string(b.width) + "x" + std::to_string(b.height);
+    const std::string target = size + " " + b.cpuCase + ": cpu >= 2x faster than OpenCV baseline" + b.note;
+    const Row* cpu = find(b.cpuCase, "cpu", b.width, b.height);
+    const Row* cv = find(b.baselineCase, "opencv-baseline", b.width, b.height);
+    const bool haveSize =
+        std::find(sizes_.begin(), sizes_.end(), std::make_pair(b.width, b.height)) != sizes_.end();
     if (cpu && cv) {
-      const double ratio = cpu->r.medianMs / cv->r.medianMs;
+      const double speedup = cv->r.medianMs / cpu->r.medianMs;
       rowFor(target,
-             "cpu " + fmt("%.2f", cpu->r.medianMs) + " ms vs baseline " + fmt("%.2f", cv->r.medianMs) +
-                 " ms (cpu takes " + fmt("%.2fx", ratio) + ")",
-             ratio <= 1.0);
+             "baseline " + fmt("%.2f", cv->r.medianMs) + " ms / cpu " + fmt("%.2f", cpu->r.medianMs) +
+                 " ms = " + fmt("%.2fx", speedup),
+             speedup >= 2.0);
     } else {
-      rowFor(target, missing(!have640 ? "640x480 not in --sizes" : "cpu or baseline result missing"),
+      rowFor(target, missing(!haveSize ? size + " not in --sizes" : "cpu or baseline result missing"),
              std::nullopt);
     }
   }
