@@ -244,7 +244,7 @@ void frangi(const float* src, int w, int h, const FrangiParams& params, float* s
     const float scaleIndex = static_cast<float>(si);
     auto respond = [&](int y, const float* a, const float* b, const float* c, float cc) {
       const std::size_t off = static_cast<std::size_t>(y) * w;
-      thread_local std::vector<float> tmp;
+      thread_local std::vector<float> tmp;  // one row of V, V'x, V'y per pool thread, kept across calls
       tmp.resize(3 * static_cast<std::size_t>(w));
       float* v = tmp.data();
       responseLine(w, a, b, c, params.beta, cc, sign, v, v + w, v + 2 * w);
