@@ -16,8 +16,7 @@ int hardwareThreads() {
 }
 
 // oneTBB's workers live as long as the process: no thread is created per
-// call (the fresh std::threads of every call cost ~50-100 us each on the
-// 2-core VM, a third of a 640x480 Frangi row pass).
+// call, which matters for stages of a few milliseconds (Frangi at 640x480).
 tbb::task_arena& arena() {
   static tbb::task_arena a(hardwareThreads());
   return a;
