@@ -371,3 +371,27 @@ TEST(NeedleKinematicsFiles, FeedbackCsvErrorsNameFileLineAndField) {
       writeText("early.csv", "t_capture,t_arrival,length_mm,angle_deg\n0.05,0.01,1,45\n");
   expectError([&] { readFeedbackCsv(early); }, ErrorCode::Io, {"early.csv", "line 2", "t_arrival"});
 }
+
+// track-needle --tolerate-faults: faulty values are kept for the tracker to
+// skip and report; the times that place a row must still be valid.
+TEST(NeedleKinematicsFiles, KeptRowFaultsAreNaNAndTimesStillChecked) {
+  const std::string nan = writeText(
+      "keep.csv",
+      "t_capture,t_arrival,length_mm,angle_deg\n0.00,0.01,1,45\n0.01,0.02,nan,45\n0.02,0.03,1,inf\n");
+  const auto kept = readFeedbackCsv(nan, RowFaults::Keep);
+  ASSERT_EQ(kept.size(), 3u);
+  EXPECT_TRUE(std::isnan(kept[1].feedback.length_mm));
+  EXPECT_TRUE(std::isnan(kept[2].feedback.angle_deg));
+  EXPECT_EQ(kept[2].feedback.length_mm, 1.0);
+  const std::string badTime =
+      writeText("keep_time.csv", "t_capture,t_arrival,length_mm,angle_deg\n0.00,0.01,1,45\nnan,0.02,1,45\n");
+  expectError([&] { readFeedbackCsv(badTime, RowFaults::Keep); }, ErrorCode::Io, {"line 3", "t_capture"});
+  const std::string times = writeText("times.csv", "t\n0.1\n0.1\n0.05\nnan\n0.2\n");
+  expectError([&] { readFrameTimesCsv(times); }, ErrorCode::Io, {"times.csv", "line 3", "not increasing"});
+  const auto t = readFrameTimesCsv(times, RowFaults::Keep);
+  ASSERT_EQ(t.size(), 5u);
+  EXPECT_EQ(t[2], 0.05);
+  EXPECT_TRUE(std::isnan(t[3]));
+  expectError([&] { readFrameTimesCsv(writeText("word_t.csv", "t\nsoon\n"), RowFaults::Keep); },
+              ErrorCode::Io, {"line 2", "not a finite number"});
+}

@@ -197,9 +197,8 @@ TEST(NeedleTracker, RejectsBadFramesAndNonOverlappingKinematics) {
     tracker.process(0, 0.0, s.frames[0]);
     const cv::Mat other(80, 80, CV_8UC1, cv::Scalar(0));
     EXPECT_NE(test::errorOf([&] { tracker.process(1, 0.1, other); }, ErrorCode::InvalidImage), "");
-    EXPECT_NE(test::errorOf([&] { tracker.process(1, 0.0, s.frames[1]); }, ErrorCode::InvalidArgument)
-                  .find("does not increase"),
-              std::string::npos);
+    // A time that does not increase is a fault reported by the frame
+    // (tests/needle_tracker_faults_test.cpp), not an error.
   }
   NeedleTracker tracker(s.scene.nominalParams(), s.feedback, o, nullptr);
   EXPECT_NE(test::errorOf([&] { tracker.process(0, 100.0, s.frames[0]); }, ErrorCode::InvalidArgument)

@@ -3,6 +3,7 @@
 // 2 with a one-line error for each bad input of issue 10 §5.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -167,6 +168,68 @@ TEST_F(TrackNeedleCli, TimestampsGiveTheFrameTimes) {
   write("short.csv", "t\n0\n0.1\n");
   a.replace(a.find("ts.csv"), 6, "short.csv");
   expectBadInput(a, "fewer than the frames");
+}
+
+// Issue 13's trackers under faults, through the command line: with
+// --tolerate-faults a NaN kinematics row and frame times that repeat, go
+// back, jump or are NaN are reported per frame and in the summary.
+TEST_F(TrackNeedleCli, ToleratedFaultsAreReportedPerFrame) {
+  const std::string kin = editedKinematics(
+      [](std::vector<std::string>& lines) { lines[5] = lines[5].substr(0, lines[5].rfind(',')) + ",nan"; });
+  // Frames 0-3 in order, 4 repeats 3, 5 goes back, 6 is NaN, then a jump of three frames.
+  std::string ts = "t\n";
+  for (const double t : {0.0, 1.0, 2.0, 3.0, 3.0, 2.5, -1.0, 7.0, 8.0, 9.0})
+    ts += t < 0 ? std::string("nan\n") : std::to_string(t / 15.0) + "\n";
+  std::string a = args(kin);
+  a.replace(a.find(" --fps 15"), 9, " --timestamps " + write("faulty_ts.csv", ts));
+  expectBadInput(a, "not finite");  // refused without the flag
+  const test::CliRun r = run(a + " --tolerate-faults --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = test::nonEmptyLines(read("track.jsonl"));
+  ASSERT_EQ(lines.size(), 10u);
+  std::vector<std::vector<std::string>> faults;
+  for (const std::string& l : lines) {
+    const io::Json j = io::Json::parse(l);
+    EXPECT_TRUE(j["ok"].get<bool>()) << l.substr(0, 80);
+    faults.push_back(j["faults"].get<std::vector<std::string>>());
+  }
+  // The NaN row (line 5 of the CSV, the 4th row, captured before frame 1 at 15 fps and 100 Hz).
+  int nanFrame = -1;
+  for (int f = 0; f < 10; ++f)
+    if (std::find(faults[f].begin(), faults[f].end(), "kinematics_not_finite") != faults[f].end())
+      nanFrame = f;
+  EXPECT_GE(nanFrame, 0);
+  EXPECT_EQ(faults[4], std::vector<std::string>{"timestamp_duplicated"});
+  EXPECT_EQ(faults[5], std::vector<std::string>{"timestamp_out_of_order"});
+  EXPECT_EQ(faults[6], std::vector<std::string>{"timestamp_not_finite"});
+  EXPECT_EQ(faults[7], std::vector<std::string>{"frames_dropped"});
+  EXPECT_EQ(io::Json::parse(lines[7])["dropped_before"], 3);
+  EXPECT_TRUE(faults[8].empty() && faults[9].empty());
+  const io::Json summary = io::Json::parse(r.out);
+  EXPECT_EQ(summary["skipped_frames"], 3);
+  EXPECT_EQ(summary["dropped_frames"], 3);
+  EXPECT_EQ(summary["bad_kinematics_rows"], 1);
+  EXPECT_EQ(summary["faults"]["timestamp_duplicated"], 1);
+}
+
+TEST_F(TrackNeedleCli, KinematicsThatStopEarlyAreReportedStale) {
+  // Only the rows up to 0.05 s: held for 0.5 s, so the last frame (0.6 s) has none.
+  const std::string kin = editedKinematics([](std::vector<std::string>& lines) {
+    std::vector<std::string> kept{lines[0]};
+    for (std::size_t i = 1; i < lines.size(); ++i)
+      if (std::stod(lines[i].substr(0, lines[i].find(','))) <= 0.05) kept.push_back(lines[i]);
+    lines = kept;
+  });
+  const test::CliRun r = run(args(kin) + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = test::nonEmptyLines(read("track.jsonl"));
+  ASSERT_EQ(lines.size(), 10u);
+  const io::Json last = io::Json::parse(lines[9]), first = io::Json::parse(lines[0]);
+  EXPECT_EQ(last["faults"], io::Json::array({"kinematics_stale"}));
+  EXPECT_FALSE(last["detectors"]["kinematics"]["ok"].get<bool>());
+  EXPECT_TRUE(last["ok"].get<bool>());
+  EXPECT_TRUE(first["faults"].empty());
+  EXPECT_GE(io::Json::parse(r.out)["faults"]["kinematics_stale"].get<int>(), 1);
 }
 
 TEST_F(TrackNeedleCli, PixelPitchNotPositive) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <sstream>
 #include <string>
@@ -68,7 +69,7 @@ void writeKinematicParams(const std::string& path, const KinematicParams& params
   io::commitFileStorage(path, fs);
 }
 
-std::vector<FeedbackSample> readFeedbackCsv(const std::string& path) {
+std::vector<FeedbackSample> readFeedbackCsv(const std::string& path, RowFaults faults) {
   io::requireRegularFile(path);
   require(
       std::filesystem::file_size(path) <= io::kMaxTextFileBytes, ErrorCode::Io, path,
@@ -104,7 +105,10 @@ std::vector<FeedbackSample> readFeedbackCsv(const std::string& path) {
       value[c] = std::strtod(text.c_str(), &end);
       require(!text.empty() && end == text.c_str() + text.size() && errno != ERANGE, ErrorCode::Io, path,
               field + ": not a number '" + text + "'");
-      require(std::isfinite(value[c]), ErrorCode::Io, path, field + ": not finite ('" + text + "')");
+      // The length and angle of a row may be kept as NaN; the times place the row.
+      const bool keep = faults == RowFaults::Keep && c >= 2;
+      if (keep && !std::isfinite(value[c])) value[c] = std::numeric_limits<double>::quiet_NaN();
+      require(keep || std::isfinite(value[c]), ErrorCode::Io, path, field + ": not finite ('" + text + "')");
     }
     FeedbackSample s{value[0], value[1], {value[2], value[3]}};
     if (!out.empty())
@@ -132,7 +136,7 @@ void writeFeedbackCsv(const std::string& path, const std::vector<FeedbackSample>
 // A CSV whose header names a column `t` (seconds on the
 // kinematics' clock), one row per frame read, in order; other columns are
 // ignored. Times finite and strictly increasing.
-std::vector<double> readFrameTimesCsv(const std::string& path) {
+std::vector<double> readFrameTimesCsv(const std::string& path, RowFaults faults) {
   io::requireRegularFile(path);
   require(std::filesystem::file_size(path) <= io::kMaxTextFileBytes, ErrorCode::Io, path,
           "too large for a timestamps CSV");
@@ -156,10 +160,13 @@ std::vector<double> readFrameTimesCsv(const std::string& path) {
     const std::string& text = fields[static_cast<std::size_t>(column)];
     char* end = nullptr;
     errno = 0;
-    const double t = std::strtod(text.c_str(), &end);
-    require(!text.empty() && end == text.c_str() + text.size() && errno != ERANGE && std::isfinite(t),
-            ErrorCode::Io, path, where + ", field 't': not a finite number '" + text + "'");
-    require(times.empty() || t > times.back(), ErrorCode::Io, path,
+    double t = std::strtod(text.c_str(), &end);
+    const bool keep = faults == RowFaults::Keep;
+    require(
+        !text.empty() && end == text.c_str() + text.size() && errno != ERANGE && (keep || std::isfinite(t)),
+        ErrorCode::Io, path, where + ", field 't': not a finite number '" + text + "'");
+    if (!std::isfinite(t)) t = std::numeric_limits<double>::quiet_NaN();
+    require(keep || times.empty() || t > times.back(), ErrorCode::Io, path,
             where + ", field 't': times not increasing");
     times.push_back(t);
   }

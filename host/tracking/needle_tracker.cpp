@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "strand/error.hpp"
@@ -140,9 +141,20 @@ NeedleTracker::NeedleTracker(const KinematicParams& calibration, std::vector<Fee
   options_.validate();
   calibration_.validate();
   require(!feedback_.empty(), ErrorCode::InvalidArgument, "kinematics", "no feedback rows");
-  for (std::size_t i = 1; i < feedback_.size(); ++i)
-    require(feedback_[i].tCapture > feedback_[i - 1].tCapture, ErrorCode::InvalidArgument, "kinematics",
-            "capture times not increasing at row " + std::to_string(i + 1));
+  for (std::size_t i = 0; i < feedback_.size(); ++i)
+    require(
+        std::isfinite(feedback_[i].tCapture) && (i == 0 || feedback_[i].tCapture > feedback_[i - 1].tCapture),
+        ErrorCode::InvalidArgument, "kinematics",
+        "capture times not finite and increasing at row " + std::to_string(i + 1));
+  // A row with a non-finite length or angle is a fault of that row only:
+  // skipped, and reported at the frame after it.
+  const auto bad = [](const FeedbackSample& s) {
+    return !std::isfinite(s.feedback.length_mm) || !std::isfinite(s.feedback.angle_deg);
+  };
+  for (const FeedbackSample& s : feedback_)
+    if (bad(s)) badFeedbackTimes_.push_back(s.tCapture);
+  std::erase_if(feedback_, bad);
+  require(!feedback_.empty(), ErrorCode::InvalidArgument, "kinematics", "no feedback row with finite values");
   if (options_.flow) {
     require(backend != nullptr, ErrorCode::InvalidArgument, "flow", "the flow detector needs a backend");
     flow_ = std::make_unique<FlowNeedleDetector>(*backend, options_.flowParams);
@@ -161,6 +173,34 @@ ActuatorFeedback NeedleTracker::feedbackAt(double t) const {
   // Outside the stream the nearest row holds (the overlap of the stream with
   // the frames is checked up front).
   return *feedbackAtTime(feedback_, std::clamp(t, feedback_.front().tCapture, feedback_.back().tCapture));
+}
+
+bool NeedleTracker::feedbackCovers(double t) const {
+  const auto after = std::lower_bound(feedback_.begin(), feedback_.end(), t,
+                                      [](const FeedbackSample& s, double time) { return s.tCapture < time; });
+  double nearest = std::numeric_limits<double>::infinity();
+  if (after != feedback_.end()) nearest = after->tCapture - t;
+  if (after != feedback_.begin()) nearest = std::min(nearest, t - std::prev(after)->tCapture);
+  return nearest <= options_.maxHoldSeconds;
+}
+
+TrackedNeedleFrame NeedleTracker::skippedFrame(int frame, double t, const char* fault) {
+  const auto tTotal = Clock::now();
+  TrackedNeedleFrame out;
+  out.frame = frame;
+  out.t = t;
+  out.params = params();
+  out.faults.push_back(fault);
+  out.ok = filter_.initialized() && t >= filter_.historyStart();
+  if (out.ok) {
+    out.fused = filter_.predict(t);
+    out.fusedLine = out.fused.line();
+  }
+  lastFrame_ = frame;  // received, not dropped
+  ++summary_.skippedFrames;
+  ++summary_.faults[fault];
+  out.ms["total"] = msSince(tTotal);
+  return out;
 }
 
 void NeedleTracker::enqueue(double arrival, const Measurement& m) {
@@ -185,22 +225,57 @@ void NeedleTracker::deliverUntil(double t) {
 TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& grey) {
   const auto tTotal = Clock::now();
   requireDetectorFrames(grey, previous_, "track-needle");
-  require(std::isfinite(t), ErrorCode::InvalidArgument, "frame " + std::to_string(frame),
-          "capture time is not finite");
-  require(!started_ || t > lastT_, ErrorCode::InvalidArgument, "frame " + std::to_string(frame),
-          "capture time " + std::to_string(t) + " s does not increase (previous frame at " +
-              std::to_string(lastT_) + " s)");
-  const double k0 = feedback_.front().tCapture, k1 = feedback_.back().tCapture;
-  require(t >= k0 - options_.maxHoldSeconds && t <= k1 + options_.maxHoldSeconds, ErrorCode::InvalidArgument,
-          "kinematics",
-          "the feedback (t_capture " + std::to_string(k0) + ".." + std::to_string(k1) +
-              " s) does not overlap frame " + std::to_string(frame) + " at t = " + std::to_string(t) + " s");
-  if (!started_) entryRow_ = options_.entryRow.value_or(0.12 * grey.rows);
+  if (started_) {
+    // Time faults: the frame cannot be put in order, so it is reported, not processed.
+    if (!std::isfinite(t)) return skippedFrame(frame, lastT_, needle_fault::kTimeNotFinite);
+    if (t == lastT_) return skippedFrame(frame, t, needle_fault::kTimeDuplicated);
+    if (t < lastT_) return skippedFrame(frame, t, needle_fault::kTimeOutOfOrder);
+  } else {
+    require(std::isfinite(t), ErrorCode::InvalidArgument, "frame " + std::to_string(frame),
+            "the first frame's capture time is not finite");
+    const double k0 = feedback_.front().tCapture, k1 = feedback_.back().tCapture;
+    require(feedbackCovers(t), ErrorCode::InvalidArgument, "kinematics",
+            "the feedback (t_capture " + std::to_string(k0) + ".." + std::to_string(k1) +
+                " s) does not overlap frame " + std::to_string(frame) + " at t = " + std::to_string(t) +
+                " s");
+    entryRow_ = options_.entryRow.value_or(0.12 * grey.rows);
+  }
 
   TrackedNeedleFrame out;
   out.frame = frame;
   out.t = t;
   out.params = params();
+  const auto fault = [&](const char* name) {
+    out.faults.push_back(name);
+    ++summary_.faults[name];
+  };
+  if (started_) {
+    // Missing frames: a frame-number gap, or a time gap against the shortest interval so far.
+    const int steps = std::max(1, frame - lastFrame_);
+    int dropped = steps - 1;
+    const double dt = t - lastT_;
+    if (shortestInterval_ > 0 && dt >= 1.5 * shortestInterval_ * steps)
+      dropped = std::max(dropped, static_cast<int>(std::lround(dt / shortestInterval_)) - 1);
+    const double interval = dt / steps;
+    shortestInterval_ = shortestInterval_ > 0 ? std::min(shortestInterval_, interval) : interval;
+    if (dropped > 0) {
+      out.droppedBefore = dropped;
+      summary_.droppedFrames += dropped;
+      fault(needle_fault::kFramesDropped);
+      if (flow_) flow_->reset();
+    }
+  }
+  for (; nextBadFeedback_ < badFeedbackTimes_.size() && badFeedbackTimes_[nextBadFeedback_] <= t;
+       ++nextBadFeedback_)
+    ++out.badFeedbackRows;
+  if (out.badFeedbackRows > 0) {
+    summary_.badFeedbackRows += out.badFeedbackRows;
+    fault(needle_fault::kFeedbackNotFinite);
+  }
+  // The first frame overlaps the feedback (checked above): a later frame
+  // without feedback near it means the stream stopped or has a gap.
+  const bool stale = started_ && !feedbackCovers(t);
+  if (stale) fault(needle_fault::kFeedbackStale);
   std::uniform_real_distribution<double> jitter(0.0, options_.arrivalJitter);
   const auto jitterOf = [&] { return options_.arrivalJitter > 0 ? jitter(rng_) : 0.0; };
 
@@ -208,7 +283,9 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
   // a measurement with the parameters in use now (made here, not on
   // delivery, so that the arrival order cannot change them).
   const auto tKin = Clock::now();
-  const NeedleLine kinematic = kinematicLine(out.params, feedbackAt(t), entryRow_);
+  // Without feedback the detectors search around the fused estimate.
+  const NeedleLine kinematic =
+      stale ? filter_.predict(t).line() : kinematicLine(out.params, feedbackAt(t), entryRow_);
   if (!started_) {
     // A broad prior from the first frame's kinematics, so that the arrival
     // order does not pick which measurement initialises the filter.
@@ -232,7 +309,11 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
   }
   const double kinMs = msSince(tKin);
   if (options_.kinematics)
-    out.sources[NeedleSource::Kinematics] = {kinematicDetection(kinematic), 1.0, kinMs};
+    out.sources[NeedleSource::Kinematics] = {
+        stale ? noDetection("kinematics", "no feedback within " + std::to_string(options_.maxHoldSeconds) +
+                                              " s of the frame")
+              : kinematicDetection(kinematic),
+        stale ? 0.0 : 1.0, kinMs};
   out.ms["kinematics"] = kinMs;
 
   // The image detectors, each against the kinematic estimate.
@@ -277,7 +358,7 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
 
   // Online correction while Hough and flow agree; the next frame uses it.
   const auto tCorr = Clock::now();
-  if (corrector_ && hough.detection.ok && flow.detection.ok)
+  if (corrector_ && !stale && hough.detection.ok && flow.detection.ok)
     corrector_->add({t, feedbackAt(t), hough.detection.line(), flow.detection.line()});
   out.ms["correction"] = msSince(tCorr);
 
@@ -298,6 +379,7 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
   previous_ = grey.clone();
   started_ = true;
   lastT_ = t;
+  lastFrame_ = frame;
   out.ms["total"] = msSince(tTotal);
   return out;
 }

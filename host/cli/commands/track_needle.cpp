@@ -29,7 +29,7 @@ struct TrackNeedleArgs {
   std::optional<float> fps, pixelPitch, entryRow;
   std::string detectors = "hough,ransac,flow,kinematics";
   DeviceRequest device;
-  bool noOnlineCorrection = false, json = false, quiet = false;
+  bool noOnlineCorrection = false, json = false, quiet = false, tolerateFaults = false;
   double rate = 100.0;
   double detectionDelay = NeedleTrackerOptions{}.detectionDelay;
   double arrivalJitter = 0.0;
@@ -147,6 +147,9 @@ io::Json frameRecord(const TrackedNeedleFrame& f) {
   io::Json ms = io::Json::object();
   for (const auto& [stage, v] : f.ms) ms[stage] = v;
   j["ms"] = std::move(ms);
+  j["faults"] = f.faults;  // empty for a clean frame
+  if (f.droppedBefore > 0) j["dropped_before"] = f.droppedBefore;
+  if (f.badFeedbackRows > 0) j["bad_kinematics_rows"] = f.badFeedbackRows;
   return j;
 }
 
@@ -222,9 +225,10 @@ int runTrackNeedle(const TrackNeedleArgs& args) {
   }
   const NeedleTrackerOptions options = trackerOptions(args);
   const KinematicParams calibration = readKinematicParams(*args.calibration);
-  std::vector<FeedbackSample> feedback = readFeedbackCsv(*args.kinematics);
+  const RowFaults rowFaults = args.tolerateFaults ? RowFaults::Keep : RowFaults::Refuse;
+  std::vector<FeedbackSample> feedback = readFeedbackCsv(*args.kinematics, rowFaults);
   const std::vector<double> timestamps =
-      args.timestamps ? readFrameTimesCsv(*args.timestamps) : std::vector<double>{};
+      args.timestamps ? readFrameTimesCsv(*args.timestamps, rowFaults) : std::vector<double>{};
 
   io::SourceOptions so;
   if (args.fps) so.fps = *args.fps;
@@ -278,9 +282,12 @@ int runTrackNeedle(const TrackNeedleArgs& args) {
   const double seconds = clock() - start;
   const NeedleTrackerSummary s = tracker.summary();
   const double fps = seconds > 0 ? done / seconds : 0.0;
+  // Over the frames the detectors ran on (not those skipped for a time fault).
   const auto dropout = [&](NeedleSource source) {
-    return done > 0 ? 100.0 * (done - s.okFrames.at(source)) / done : 0.0;
+    return s.frames > 0 ? 100.0 * (s.frames - s.okFrames.at(source)) / s.frames : 0.0;
   };
+  io::Json faults = io::Json::object();
+  for (const auto& [name, count] : s.faults) faults[name] = count;
   if (args.json) {
     io::Json j;
     j["frames"] = done;
@@ -299,6 +306,10 @@ int runTrackNeedle(const TrackNeedleArgs& args) {
     j["too_old"] = s.tooOld;
     j["rewinds"] = s.rewinds;
     j["corrections"] = s.corrections;
+    j["faults"] = faults;  // frames reporting each fault
+    j["skipped_frames"] = s.skippedFrames;
+    j["dropped_frames"] = s.droppedFrames;
+    j["bad_kinematics_rows"] = s.badFeedbackRows;
     j["params"] = paramsJson(tracker.params());
     io::Json ms = io::Json::object();
     for (const auto& [stage, v] : stageMs) ms[stage] = done > 0 ? v / done : 0.0;
@@ -322,6 +333,12 @@ int runTrackNeedle(const TrackNeedleArgs& args) {
   std::printf(
       "  filter: %zu measurements applied, %zu rewinds, %zu dropped as too old; %zu kinematic refits\n",
       s.applied, s.rewinds, s.tooOld, s.corrections);
+  if (!s.faults.empty()) {
+    std::printf("  faults (frames):");
+    for (const auto& [name, count] : s.faults) std::printf(" %s %d", name.c_str(), count);
+    std::printf("; %d frames skipped, %d dropped, %d kinematics rows skipped\n", s.skippedFrames,
+                s.droppedFrames, s.badFeedbackRows);
+  }
   const KinematicParams& p = tracker.params();
   std::printf("  kinematics now: x_off %.2f y_off %.2f l_off %.2f theta_off %.3f\n", p.x_off, p.y_off,
               p.l_off, p.theta_off);
@@ -370,6 +387,9 @@ Command addTrackNeedle(CLI::App& strand) {
            "extra uniform delay in [0, S) for every measurement, shuffling the arrival order")
       ->type_name("S");
   addInt(*app, "--seed", args->seed, "seed of --arrival-jitter")->type_name("N");
+  app->add_flag("--tolerate-faults", args->tolerateFaults,
+                "keep kinematics rows with a non-finite length or angle and frame times that are not finite, "
+                "repeat or go back: the tracker skips them and reports them per frame (faults)");
   app->add_flag("--json", args->json, "print the summary as one JSON object");
   app->add_flag("--quiet", args->quiet, "no progress on stderr");
   return {app, [args] { return runTrackNeedle(*args); }};

@@ -122,23 +122,56 @@ struct TrackedNeedleFrame {
   KinematicParams params;                              // in use for this frame
   std::map<std::string, double> ms;                    // per stage and "total"
   std::vector<Estimate> published;                     // the fixed-rate samples since the last frame
+  // What went wrong with this frame's inputs, in the order found (the names
+  // of NeedleFault); empty for a clean frame. The tracker carries on.
+  std::vector<std::string> faults;
+  int droppedBefore = 0;    // frames missing before this one (index or time gap)
+  int badFeedbackRows = 0;  // feedback rows since the previous frame with a non-finite value, skipped
 };
 
+// The input faults a frame may report (TrackedNeedleFrame::faults).
+namespace needle_fault {
+// The capture time is NaN or infinite: the frame is not processed; its
+// estimate is the previous frame's.
+inline constexpr const char* kTimeNotFinite = "timestamp_not_finite";
+// The capture time equals the previous frame's: not processed, the estimate at that time.
+inline constexpr const char* kTimeDuplicated = "timestamp_duplicated";
+// The capture time is before the previous frame's: not processed, the
+// estimate at that time while the filter's history reaches it.
+inline constexpr const char* kTimeOutOfOrder = "timestamp_out_of_order";
+// Frames are missing before this one (a frame-number gap, or a time gap of
+// at least 1.5 of the shortest frame interval so far): the flow detector
+// forgets its temporal prior, whose mask is from an older pair.
+inline constexpr const char* kFramesDropped = "frames_dropped";
+// Feedback rows captured since the previous frame have a non-finite length
+// or angle: skipped (no measurement, not interpolated over).
+inline constexpr const char* kFeedbackNotFinite = "kinematics_not_finite";
+// No valid feedback row within maxHoldSeconds of the frame (the stream
+// stopped, or a gap): no kinematic measurement, no online correction; the
+// detectors search around the fused estimate instead.
+inline constexpr const char* kFeedbackStale = "kinematics_stale";
+}  // namespace needle_fault
+
 struct NeedleTrackerSummary {
-  int frames = 0;
+  int frames = 0;                                // processed (the detectors ran)
+  int skippedFrames = 0;                         // not processed: a time fault
   std::map<NeedleSource, int> okFrames;          // frames where the source found the needle
   std::map<NeedleSource, std::size_t> rejected;  // gate rejections
   std::size_t tooOld = 0;                        // measurements dropped as older than the history
   std::size_t rewinds = 0;
   std::size_t applied = 0;
-  std::size_t corrections = 0;  // refits of the kinematic parameters
+  std::size_t corrections = 0;        // refits of the kinematic parameters
+  std::map<std::string, int> faults;  // frames reporting each fault
+  int droppedFrames = 0;              // frames missing in all
+  int badFeedbackRows = 0;            // feedback rows skipped as non-finite
 };
 
 class NeedleTracker {
  public:
   // `backend` runs the flow detector (required when options.flow; it must
   // outlive the tracker). The feedback must be sorted by capture time
-  // (readFeedbackCsv guarantees it).
+  // (readFeedbackCsv guarantees it); rows with a non-finite length or angle
+  // are skipped and reported at the frame after them.
   NeedleTracker(const KinematicParams& calibration, std::vector<FeedbackSample> feedback,
                 const NeedleTrackerOptions& options, Backend* backend);
   ~NeedleTracker();
@@ -146,8 +179,11 @@ class NeedleTracker {
   NeedleTracker& operator=(const NeedleTracker&) = delete;
 
   // One frame (CV_8UC1) captured at t (s, increasing). InvalidImage for a
-  // frame of another type or size than the first; InvalidArgument when t does
-  // not increase or lies outside the feedback by more than maxHoldSeconds.
+  // frame of another type or size than the first; InvalidArgument when the
+  // first frame lies outside the feedback by more than maxHoldSeconds (the
+  // streams do not overlap). Later faults (a time that is not finite, repeats
+  // or goes back, dropped frames, non-finite feedback rows, feedback that
+  // stops) do not throw: they are reported in the frame's `faults`.
   TrackedNeedleFrame process(int frame, double t, const cv::Mat& grey);
 
   // The actuator feedback at t, interpolated between the rows around it.
@@ -166,9 +202,16 @@ class NeedleTracker {
   };
   void enqueue(double arrival, const Measurement& m);
   void deliverUntil(double t);
+  // The frame whose time does not increase or is not finite: no detection,
+  // the estimate at its time (or the previous frame's).
+  TrackedNeedleFrame skippedFrame(int frame, double t, const char* fault);
+  // The nearest valid feedback row to t is within maxHoldSeconds.
+  bool feedbackCovers(double t) const;
 
   KinematicParams calibration_;
-  std::vector<FeedbackSample> feedback_;
+  std::vector<FeedbackSample> feedback_;  // the rows with finite values
+  std::vector<double> badFeedbackTimes_;  // capture times of the skipped rows
+  std::size_t nextBadFeedback_ = 0;
   NeedleTrackerOptions options_;
   std::unique_ptr<FlowNeedleDetector> flow_;
   std::unique_ptr<KinematicsCorrector> corrector_;
@@ -181,6 +224,8 @@ class NeedleTracker {
   double entryRow_ = 0.0;
   bool started_ = false;
   double lastT_ = 0.0;
+  int lastFrame_ = 0;
+  double shortestInterval_ = 0.0;  // between processed frames; 0 before the second
   cv::Mat previous_;
   std::vector<Eigen::Vector2d> previousShaft_;
   NeedleTrackerSummary summary_;
