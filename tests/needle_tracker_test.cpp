@@ -112,19 +112,90 @@ TEST(NeedleTracker, FusedTipBeatsFlowAndKinematicsWithoutDropout) {
   for (const char* name : {"flow", "kinematics"}) EXPECT_LT(fused.tipMeanMm, rows.at(name).tipMeanMm) << name;
 }
 
-// Issue 10's target (i) against the line detectors: NOT MET. Measured on
-// this sequence: fused 0.236 mm over all 45 frames, Hough 0.196 and RANSAC
-// 0.221 mm over the 80 % of frames they find. The fused track must also
-// cover frames 0-6, where no line is found and the kinematics are still
-// 6.5 px off (fused 4.5 px there); Chen's Table 4.1 has Hough below the
-// fused error in its artery trial too (3.0 against 4.0 mm). Disabled, not
-// weakened: enable it to see the gap.
+// Issue 10's target (i) as Table 4.1 counts it (each detector averaged over
+// the frames it finds, the fused track over all): NOT MET against Hough on
+// this sequence. Measured: fused 0.207 mm over all 45 frames, Hough 0.196 mm
+// over its 36. The fused track must also cover frame 0 (the kinematics
+// alone, 6.5 px off) and frames 1-6, where no line is found (fused ~3 px
+// there, from flow and kinematics). Over the same frames the fused tip is
+// below every estimator (FusedTipBeatsEachEstimatorOverItsOwnFrames).
+// Disabled, not weakened: enable it to see the gap.
 TEST(NeedleTracker, DISABLED_FusedTipBeatsTheLineDetectors) {
   const eval::NeedleEvaluation ev = eval::evaluateNeedleTrack(records(inOrderTrack()), sequence().truth, 0.1);
   std::map<std::string, eval::NeedleErrorRow> rows;
   for (const auto& r : ev.rows) rows[r.estimator] = r;
   for (const char* name : {"hough", "ransac"})
     EXPECT_LT(rows.at("fused").tipMeanMm, rows.at(name).tipMeanMm) << name;
+}
+
+// Mean tip error (px) of each estimator over the frames it finds, and of the
+// fused estimate over the same frames.
+struct SameFrames {
+  double own = 0, fused = 0;
+  int frames = 0;
+};
+std::map<std::string, SameFrames> sameFrameErrors(const std::vector<TrackedNeedleFrame>& track,
+                                                  const std::vector<eval::NeedleTruthRecord>& truth) {
+  std::map<std::string, SameFrames> out;
+  for (const TrackedNeedleFrame& f : track) {
+    for (const auto& [source, r] : f.sources) {
+      if (!r.detection.ok || !f.ok) continue;
+      SameFrames& e = out[toString(source)];
+      e.own += (r.detection.tip - truth[f.frame].tip).norm();
+      e.fused += (f.fusedLine.tip() - truth[f.frame].tip).norm();
+      ++e.frames;
+    }
+  }
+  for (auto& [name, e] : out) e.own /= e.frames, e.fused /= e.frames;
+  return out;
+}
+
+// Target (i) over the same frames, the comparison that does not reward a
+// detector for dropping the hard frames: the fused tip beats each estimator
+// on the frames where that estimator finds the needle.
+TEST(NeedleTracker, FusedTipBeatsEachEstimatorOverItsOwnFrames) {
+  const auto errors = sameFrameErrors(inOrderTrack(), sequence().truth);
+  ASSERT_EQ(errors.size(), 4u);
+  for (const auto& [name, e] : errors) {
+    std::printf("%-10s over its %d frames: own %.3f px, fused %.3f px\n", name.c_str(), e.frames, e.own,
+                e.fused);
+    EXPECT_LT(e.fused, e.own) << name;
+  }
+}
+
+// The same on two other generator seeds, against the line detectors and the
+// kinematics. Not against flow: on seed 2 the flow detector finds the needle
+// in 23 of 45 frames at 2.5 px, the fused tip is 3.3 px there (Hough and
+// RANSAC lock onto a tissue line 10-25 px off in most frames).
+TEST(NeedleTracker, FusedTipBeatsTheLineDetectorsAndKinematicsOnOtherSeeds) {
+  for (const std::uint32_t seed : {2u, 3u}) {
+    eval::NeedleSceneOptions so;
+    so.width = so.height = 160;
+    so.fps = kFps;
+    so.seed = seed;
+    const eval::NeedleScene scene(so);
+    std::vector<eval::NeedleTruthRecord> truth;
+    std::string why;
+    auto backend = test::makeBackend(BackendKind::Cpu, &why);
+    ASSERT_NE(backend, nullptr) << why;
+    NeedleTrackerOptions o = inOrderOptions();
+    o.entryRow = scene.entryRow();
+    std::vector<FeedbackSample> feedback = scene.feedbackStream((kFrames - 1) / kFps + 0.1);
+    for (FeedbackSample& s : feedback) s.tArrival = s.tCapture;
+    NeedleTracker tracker(scene.nominalParams(), feedback, o, backend.get());
+    std::vector<TrackedNeedleFrame> track;
+    for (int f = 0; f < kFrames; ++f) {
+      const eval::NeedleFrameTruth t = scene.truth(f);
+      truth.push_back({f, t.tip, t.angleDeg});
+      track.push_back(tracker.process(f, f / kFps, scene.render(f)));
+    }
+    for (const auto& [name, e] : sameFrameErrors(track, truth)) {
+      std::printf("seed %u: %-10s over its %d frames: own %.3f px, fused %.3f px\n", seed, name.c_str(),
+                  e.frames, e.own, e.fused);
+      if (name == "flow") continue;
+      EXPECT_LT(e.fused, e.own) << "seed " << seed << ", " << name;
+    }
+  }
 }
 
 double kinematicTipError(const std::vector<TrackedNeedleFrame>& frames, double t0, double t1) {

@@ -102,6 +102,7 @@ MeasurementCovariance tipAngleCovariance(const NeedleLine& line, const SourceNoi
 FilterOptions trackerFilterOptions() {
   FilterOptions o;
   o.speedNoise = 400.0;
+  o.gateChi2 = 9.49;  // chi2(4) at 95 %: a detector locked on a tissue line is a few sd off, not tens
   return o;
 }
 
@@ -135,7 +136,7 @@ NeedleTracker::NeedleTracker(const KinematicParams& calibration, std::vector<Fee
     : calibration_(calibration),
       feedback_(std::move(feedback)),
       options_(options),
-      filter_(options.filter),
+      filter_(options_.filter),
       publisher_(options.publishRate),
       rng_(options.seed) {
   options_.validate();
@@ -299,13 +300,20 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
     filter_.initialize(t0, x, P);
     while (nextFeedback_ < feedback_.size() && feedback_[nextFeedback_].tCapture < t0) ++nextFeedback_;
   }
-  for (; nextFeedback_ < feedback_.size() && feedback_[nextFeedback_].tCapture <= t; ++nextFeedback_) {
+  // The kinematics' error is a calibration bias shared by all the rows, not
+  // independent noise: the rows of one frame interval together count as one
+  // measurement with kinematicsNoise, each row's R times their number.
+  const std::size_t firstRow = nextFeedback_;
+  std::size_t rows = 0;
+  while (firstRow + rows < feedback_.size() && feedback_[firstRow + rows].tCapture <= t) ++rows;
+  for (; nextFeedback_ < firstRow + rows; ++nextFeedback_) {
     if (!options_.kinematics) continue;
     const FeedbackSample& s = feedback_[nextFeedback_];
     const NeedleLine line = kinematicLine(out.params, s.feedback, entryRow_);
     enqueue(s.tArrival + jitterOf(),
-            measurementFromLine(static_cast<int>(NeedleSource::Kinematics), s.tCapture, line,
-                                tipAngleCovariance(line, options_.kinematicsNoise), 1.0));
+            measurementFromLine(
+                static_cast<int>(NeedleSource::Kinematics), s.tCapture, line,
+                static_cast<double>(rows) * tipAngleCovariance(line, options_.kinematicsNoise), 1.0));
   }
   const double kinMs = msSince(tKin);
   if (options_.kinematics)
@@ -353,7 +361,14 @@ TrackedNeedleFrame NeedleTracker::process(int frame, double t, const cv::Mat& gr
                                 tipAngleCovariance(r.detection.line(), noise), r.confidence));
   };
   if (options_.hough) sendImageDetection(NeedleSource::Hough, hough, options_.houghNoise);
-  if (options_.ransac) sendImageDetection(NeedleSource::Ransac, ransac, options_.ransacNoise);
+  if (options_.ransac) {
+    // RANSAC's fallback is the Hough line itself: sent twice it would count
+    // one detection as two independent ones.
+    if (ransac.detection.fellBack && options_.hough)
+      out.sources[NeedleSource::Ransac] = ransac;
+    else
+      sendImageDetection(NeedleSource::Ransac, ransac, options_.ransacNoise);
+  }
   if (options_.flow) sendImageDetection(NeedleSource::Flow, flow, options_.flowNoise);
 
   // Online correction while Hough and flow agree; the next frame uses it.

@@ -60,7 +60,8 @@ struct SourceNoise {
 // least 5° from the row.
 MeasurementCovariance tipAngleCovariance(const NeedleLine& line, const SourceNoise& noise);
 
-// FilterOptions with speedNoise 400 px²/s³ (NeedleTrackerOptions::filter).
+// FilterOptions with speedNoise 400 px²/s³ and gateChi2 9.49 (χ² with 4
+// dof at 95 %) (NeedleTrackerOptions::filter).
 FilterOptions trackerFilterOptions();
 
 struct NeedleTrackerOptions {
@@ -84,8 +85,9 @@ struct NeedleTrackerOptions {
   double maxHoldSeconds = 0.5;
   double confidenceMargin = 10.0;  // px, the boxes' growth for the IoU
   // Per-source measurement noise before the confidence. The kinematics
-  // arrive at 100 Hz, about seven rows per frame, with an error that is a
-  // bias rather than noise, so each row counts for little.
+  // arrive at 100 Hz, several rows per frame, with an error that is a bias
+  // rather than noise: kinematicsNoise is that of all the rows of one frame
+  // interval together (each row's R is multiplied by their number).
   SourceNoise kinematicsNoise{8.0, 3.0};
   SourceNoise houghNoise{2.0, 1.5};
   SourceNoise ransacNoise{2.0, 1.5};
