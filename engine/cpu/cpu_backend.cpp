@@ -3,15 +3,21 @@
 #include <chrono>
 #include <cstring>
 #include <future>
+#include <new>
 #include <thread>
 
+#include "core/device_memory_budget.hpp"
 #include "strand/error.hpp"
 
 namespace strand::cpu {
 namespace {
 
 struct CpuBuffer final : Buffer::Impl {
-  explicit CpuBuffer(std::size_t n) : words((n + 3) / 4, 0u) { bytes = n; }
+  CpuBuffer(std::size_t n, DeviceMemoryReservation held)
+      : reservation(std::move(held)), words((n + 3) / 4, 0u) {
+    bytes = n;
+  }
+  DeviceMemoryReservation reservation;
   std::vector<std::uint32_t> words;  // 4-byte aligned storage for floats
 };
 
@@ -118,14 +124,27 @@ class CpuCommandList final : public CommandList {
   bool submitted_ = false;
 };
 
-class CpuBackend final : public Backend {
+// Its sane cap: all buffers together within the host's physical memory and
+// the process's address-space limit.
+class CpuBackend final : public Backend, public HasDeviceMemoryBudget {
  public:
-  CpuBackend() : info_(deviceInfo()) {}
+  CpuBackend() : info_(deviceInfo()), budget_(DeviceMemoryBudget::create(info_.name, hostMemoryLimits())) {}
   const DeviceInfo& info() const override { return info_; }
   Buffer createBuffer(std::size_t bytes) override {
     require(bytes > 0, ErrorCode::InvalidArgument, "cpu", "buffer size must be positive");
-    return Buffer(std::make_shared<CpuBuffer>(bytes));
+    DeviceMemoryReservation held =
+        budget_->reserve(bytes, DeviceMemoryBudget::Use::Storage, "cpu: createBuffer");
+    try {
+      return Buffer(std::make_shared<CpuBuffer>(bytes, std::move(held)));
+    } catch (const std::bad_alloc&) {
+      // A process memory limit (ulimit -v, a cgroup) below the physical memory.
+      throw Error(
+          ErrorCode::InvalidArgument, "cpu: createBuffer",
+          "a buffer of " + std::to_string(bytes) +
+              " bytes could not be allocated in host memory; the frame is too large for this process");
+    }
   }
+  const DeviceMemoryBudget& memoryBudget() const override { return *budget_; }
   std::unique_ptr<CommandList> createCommandList() override { return std::make_unique<CpuCommandList>(); }
   void compile(const std::string&, const std::string&, std::array<std::uint32_t, 2>) override {}
   std::vector<std::string> programEntries() const override { return {}; }
@@ -136,6 +155,7 @@ class CpuBackend final : public Backend {
 
  private:
   DeviceInfo info_;
+  std::shared_ptr<DeviceMemoryBudget> budget_;
 };
 
 }  // namespace

@@ -14,15 +14,17 @@ namespace strand::opencl {
 
 namespace {
 
-class ClBackend final : public Backend {
+class ClBackend final : public Backend, public HasDeviceMemoryBudget {
  public:
   explicit ClBackend(std::shared_ptr<DeviceContext> device) : device_(std::move(device)) {}
 
   const DeviceInfo& info() const override { return device_->info; }
 
   Buffer createBuffer(std::size_t bytes) override {
-    return opencl::createBuffer(device_->context.get(), bytes);
+    return opencl::createBuffer(device_->context.get(), *device_->memoryBudget, bytes);
   }
+
+  const DeviceMemoryBudget& memoryBudget() const override { return *device_->memoryBudget; }
 
   std::unique_ptr<CommandList> createCommandList() override {
     return std::make_unique<ClCommandList>(device_);

@@ -8,9 +8,11 @@
 
 namespace strand::opencl {
 
-Buffer createBuffer(cl_context context, std::size_t bytes) {
+Buffer createBuffer(cl_context context, DeviceMemoryBudget& budget, std::size_t bytes) {
   constexpr std::size_t kWord = 4;
   const std::size_t allocated = bytes == 0 ? kWord : (bytes + kWord - 1) / kWord * kWord;
+  DeviceMemoryReservation held =
+      budget.reserve(allocated, DeviceMemoryBudget::Use::Storage, "opencl: createBuffer");
   cl_int err = CL_SUCCESS;
   Mem mem = Mem::adopt(clCreateBuffer(context, CL_MEM_READ_WRITE, allocated, nullptr, &err));
   check(err, "clCreateBuffer", "(" + std::to_string(bytes) + " bytes)");
@@ -19,6 +21,7 @@ Buffer createBuffer(cl_context context, std::size_t bytes) {
   impl->mem = std::move(mem);
   impl->context = context;
   impl->allocatedBytes = allocated;
+  impl->reservation = std::move(held);
   return Buffer(std::move(impl));
 }
 

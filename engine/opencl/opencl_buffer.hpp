@@ -7,19 +7,22 @@
 
 #include <cstddef>
 
+#include "core/device_memory_budget.hpp"
 #include "opencl/opencl_handle.hpp"
 #include "strand/backend.hpp"
 
 namespace strand::opencl {
 
 struct ClBuffer final : Buffer::Impl {
+  DeviceMemoryReservation reservation;  // declared first: released after the cl_mem
   Mem mem;
   cl_context context = nullptr;  // the cl_mem keeps its context alive
   std::size_t allocatedBytes = 0;
 };
 
-// Throws DeviceFailure when clCreateBuffer fails.
-Buffer createBuffer(cl_context context, std::size_t bytes);
+// Reserves the bytes in `budget` (InvalidArgument when the device cannot
+// hold them), then allocates; throws DeviceFailure when clCreateBuffer fails.
+Buffer createBuffer(cl_context context, DeviceMemoryBudget& budget, std::size_t bytes);
 
 // The ClBuffer behind `buffer`; throws InvalidArgument when it is empty, not an
 // OpenCL buffer, or from another cl_context. `what` names it in the message.

@@ -28,6 +28,15 @@ DeviceContext::DeviceContext(DeviceInfo info_, cl_platform_id platform_, DeviceR
   for (std::size_t i = 0; i < 3; ++i) maxWorkItemSizes[i] = sizes[i];
   // The probe needs a context, hence here rather than in enumerate().
   info.subgroupSize = probeSubgroupSize(context.get(), device.get());
+  std::vector<DeviceMemoryLimit> limits{
+      {DeviceMemoryLimit::Scope::EachAllocation,
+       deviceValue<cl_ulong>(device.get(), CL_DEVICE_MAX_MEM_ALLOC_SIZE, "CL_DEVICE_MAX_MEM_ALLOC_SIZE"),
+       "CL_DEVICE_MAX_MEM_ALLOC_SIZE"},
+      {DeviceMemoryLimit::Scope::AllLive, info.globalMemoryBytes, "CL_DEVICE_GLOBAL_MEM_SIZE"}};
+  if (info.type == DeviceType::Cpu) {
+    for (DeviceMemoryLimit& limit : hostMemoryLimits()) limits.push_back(std::move(limit));
+  }
+  memoryBudget = DeviceMemoryBudget::create(info.name, std::move(limits));
 }
 
 std::shared_ptr<DeviceContext> createDeviceContext(cl_platform_id platform, cl_device_id device,

@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 
+#include "core/device_memory_budget.hpp"
 #include "opencl/opencl_handle.hpp"
 #include "opencl/opencl_program_cache.hpp"
 #include "strand/backend.hpp"
@@ -28,6 +29,9 @@ struct DeviceContext {
   std::size_t maxWorkGroupSize = 0;
   std::array<std::size_t, 3> maxWorkItemSizes{};
   ProgramCache programs;
+  // CL_DEVICE_MAX_MEM_ALLOC_SIZE per buffer, CL_DEVICE_GLOBAL_MEM_SIZE in all;
+  // checked before clCreateBuffer (issue 13: PoCL aborted the process at 16000²).
+  std::shared_ptr<DeviceMemoryBudget> memoryBudget;
   // Held while one command list enqueues its commands, so that the commands
   // of a list stay contiguous in the queue (timer scopes time only them).
   std::mutex submitMutex;

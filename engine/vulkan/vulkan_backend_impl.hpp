@@ -6,13 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "core/device_memory_budget.hpp"
 #include "strand/backend.hpp"
 #include "vulkan/vulkan_device.hpp"
 #include "vulkan/vulkan_program_cache.hpp"
 
 namespace strand::vulkan {
 
-class VulkanBackend final : public Backend {
+class VulkanBackend final : public Backend, public HasDeviceMemoryBudget {
  public:
   explicit VulkanBackend(std::shared_ptr<DeviceContext> context);
 
@@ -25,6 +26,7 @@ class VulkanBackend final : public Backend {
   std::vector<std::string> programEntries() const override;
   bool owns(const Buffer& buffer) const override;
   const std::shared_ptr<DeviceContext>& context() const { return context_; }
+  const DeviceMemoryBudget& memoryBudget() const override { return context_->memoryBudget(); }
 
  private:
   std::shared_ptr<DeviceContext> context_;

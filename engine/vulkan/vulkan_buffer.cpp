@@ -10,6 +10,7 @@ namespace strand::vulkan {
 namespace {
 
 struct Allocation {
+  DeviceMemoryReservation reservation;
   BufferHandle buffer;
   MemoryHandle memory;
   VkMemoryPropertyFlags flags = 0;
@@ -19,6 +20,10 @@ Allocation allocate(const DeviceContext& context, VkDeviceSize bytes, VkBufferUs
                     VkMemoryPropertyFlags required, VkMemoryPropertyFlags preferred, const char* what) {
   const VkDevice device = context.device();
   Allocation a;
+  const bool storage = (usage & VK_BUFFER_USAGE_STORAGE_BUFFER_BIT) != 0;
+  a.reservation = context.memoryBudget().reserve(
+      bytes, storage ? DeviceMemoryBudget::Use::Storage : DeviceMemoryBudget::Use::Staging,
+      std::string("vulkan: ") + what);
 
   VkBufferCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
@@ -57,6 +62,7 @@ DeviceBuffer::DeviceBuffer(std::shared_ptr<DeviceContext> context, std::size_t s
                           VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                               VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                           0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, "device buffer");
+  reservation_ = std::move(a.reservation);
   memory_ = std::move(a.memory);
   buffer_ = std::move(a.buffer);
   bytes = size;
@@ -79,6 +85,7 @@ HostBuffer::HostBuffer(std::shared_ptr<DeviceContext> context, std::size_t bytes
   void* mapped = nullptr;
   check(vkMapMemory(context_->device(), a.memory.get(), 0, VK_WHOLE_SIZE, 0, &mapped), "vkMapMemory");
   mapped_ = static_cast<std::byte*>(mapped);
+  reservation_ = std::move(a.reservation);
   memory_ = std::move(a.memory);
   buffer_ = std::move(a.buffer);
 }

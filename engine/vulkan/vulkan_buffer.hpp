@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <memory>
 
+#include "core/device_memory_budget.hpp"
 #include "strand/backend.hpp"
 #include "vulkan/vulkan_device.hpp"
 #include "vulkan/vulkan_handles.hpp"
@@ -29,6 +30,7 @@ class DeviceBuffer final : public Buffer::Impl {
 
  private:
   std::shared_ptr<DeviceContext> context_;  // declared first: destroyed last
+  DeviceMemoryReservation reservation_;     // released after the memory
   MemoryHandle memory_;
   BufferHandle buffer_;
   VkBuffer borrowed_ = VK_NULL_HANDLE;
@@ -53,6 +55,7 @@ class HostBuffer {
 
  private:
   std::shared_ptr<DeviceContext> context_;
+  DeviceMemoryReservation reservation_;  // released after the memory
   MemoryHandle memory_;
   BufferHandle buffer_;
   std::size_t bytes_ = 0;

@@ -316,12 +316,16 @@ PhysicalDeviceSupport queryPhysicalDevice(VkPhysicalDevice device, int index) {
   VkPhysicalDeviceDriverProperties driver{};
   driver.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES;
   const bool hasDriverProperties = api12 || hasExtension(extensions, VK_KHR_DRIVER_PROPERTIES_EXTENSION_NAME);
-  if (hasDriverProperties) subgroup.pNext = &driver;
+  VkPhysicalDeviceMaintenance3Properties maintenance3{};
+  maintenance3.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES;
+  subgroup.pNext = &maintenance3;
+  if (hasDriverProperties) maintenance3.pNext = &driver;
   VkPhysicalDeviceProperties2 properties2{};
   properties2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2;
   properties2.pNext = &subgroup;
   vkGetPhysicalDeviceProperties2(device, &properties2);
   info.subgroupSize = subgroup.subgroupSize;
+  s.maxMemoryAllocationSize = maintenance3.maxMemoryAllocationSize;
   if (hasDriverProperties && driver.driverName[0] != '\0') {
     info.driver = driver.driverName;
     if (driver.driverInfo[0] != '\0') info.driver += std::string(" ") + driver.driverInfo;
@@ -379,9 +383,30 @@ PhysicalDeviceSupport queryPhysicalDevice(VkPhysicalDevice device, int index) {
 // DeviceContext
 // ---------------------------------------------------------------------------
 
+namespace {
+
+// Per buffer and for the heap; a device on the CPU (lavapipe) also lives
+// within the process's host memory.
+std::vector<DeviceMemoryLimit> memoryLimits(const PhysicalDeviceSupport& support) {
+  std::vector<DeviceMemoryLimit> limits{
+      {DeviceMemoryLimit::Scope::EachAllocation, support.maxMemoryAllocationSize, "maxMemoryAllocationSize"},
+      {DeviceMemoryLimit::Scope::EachStorageBuffer, support.properties.limits.maxStorageBufferRange,
+       "maxStorageBufferRange"},
+      {DeviceMemoryLimit::Scope::AllLive, support.info.globalMemoryBytes, "the largest device-local heap"}};
+  if (support.info.type == DeviceType::Cpu) {
+    for (DeviceMemoryLimit& limit : hostMemoryLimits()) limits.push_back(std::move(limit));
+  }
+  return limits;
+}
+
+}  // namespace
+
 DeviceContext::DeviceContext(Key, Instance instance, VkPhysicalDevice physicalDevice,
                              PhysicalDeviceSupport support)
-    : instance_(std::move(instance)), physical_(physicalDevice), support_(std::move(support)) {}
+    : instance_(std::move(instance)),
+      physical_(physicalDevice),
+      support_(std::move(support)),
+      memoryBudget_(DeviceMemoryBudget::create(support_.info.name, memoryLimits(support_))) {}
 
 DeviceContext::~DeviceContext() {
   if (device_ != VK_NULL_HANDLE && ownsDevice_) {

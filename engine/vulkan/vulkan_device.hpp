@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/device_memory_budget.hpp"
 #include "strand/backend.hpp"
 
 namespace strand::vulkan {
@@ -54,6 +55,7 @@ struct PhysicalDeviceSupport {
   VkPhysicalDeviceMemoryProperties memory{};
   std::uint32_t queueFamily = 0;  // the compute family chosen
   std::uint32_t timestampValidBits = 0;
+  VkDeviceSize maxMemoryAllocationSize = 0;  // VkPhysicalDeviceMaintenance3Properties (core 1.1)
 
   // Optional capabilities, enabled on the devices create() makes.
   bool shaderInt16 = false;
@@ -117,6 +119,9 @@ class DeviceContext {
   VkMemoryPropertyFlags memoryFlags(std::uint32_t type) const noexcept {
     return support_.memory.memoryTypes[type].propertyFlags;
   }
+  // maxMemoryAllocationSize and maxStorageBufferRange per buffer, the largest
+  // device-local heap in all; checked before vkCreateBuffer.
+  DeviceMemoryBudget& memoryBudget() const noexcept { return *memoryBudget_; }
 
  private:
   Instance instance_;  // declared first: destroyed after the device
@@ -126,6 +131,7 @@ class DeviceContext {
   bool ownsDevice_ = false;
   VkQueue queue_ = VK_NULL_HANDLE;
   mutable std::mutex queueMutex_;
+  std::shared_ptr<DeviceMemoryBudget> memoryBudget_;
 };
 
 }  // namespace strand::vulkan
