@@ -120,3 +120,11 @@ add_executable(strand_needle_tracker_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_tr
 target_link_libraries(strand_needle_tracker_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
                                                           strand_warnings)
 set_target_properties(strand_needle_tracker_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_soak: RSS, device memory and results over 10 000 frames per backend,
+# and several pipelines on several threads (docs/reliability.md, "Soak and
+# faults"). It reads the engine's internal allocation counter.
+add_executable(strand_soak ${CMAKE_CURRENT_SOURCE_DIR}/soak.cpp)
+target_link_libraries(strand_soak PRIVATE strand_engine CLI11::CLI11 nlohmann_json::nlohmann_json strand_warnings)
+target_include_directories(strand_soak PRIVATE ${PROJECT_SOURCE_DIR}/engine)
+set_target_properties(strand_soak PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
