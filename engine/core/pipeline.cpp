@@ -9,6 +9,21 @@
 
 namespace strand {
 
+namespace {
+
+// Latency statistics cover the last 8192 to 16384 frames: a pipeline that runs
+// for days must not grow by a sample per frame (strand_soak saw its RSS creep
+// by about 80 bytes a frame). Trimming in halves keeps push O(1) amortised.
+constexpr std::size_t kLatencyWindow = 8192;
+
+void keepRecent(std::vector<double>& samples, double value) {
+  if (samples.size() >= 2 * kLatencyWindow)
+    samples.erase(samples.begin(), samples.begin() + static_cast<std::ptrdiff_t>(kLatencyWindow));
+  samples.push_back(value);
+}
+
+}  // namespace
+
 struct Pipeline::Slot {
   std::unique_ptr<CommandList> commands;
   std::map<std::string, DeviceImage> ports;
@@ -312,10 +327,10 @@ void Pipeline::collect(Slot& slot) {
   slot.host.clear();
   for (const auto& name : options_.deviceOutputs) r.deviceOutputs[name] = slot.ports.at(name);
   if (r.frame >= static_cast<std::uint64_t>(options_.warmupFrames)) {
-    latencyMs_.push_back(r.latencyMs);
+    keepRecent(latencyMs_, r.latencyMs);
     const std::size_t first = slot.converted ? 1 : 0;  // convert is not one of stages_
     for (std::size_t i = 0; i + first < r.stageTimes.size() && i < stageMs_.size(); ++i) {
-      stageMs_[i].push_back(r.stageTimes[i + first].ms);
+      keepRecent(stageMs_[i], r.stageTimes[i + first].ms);
     }
   }
   done_[r.frame] = std::move(r);
