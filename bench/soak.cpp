@@ -163,6 +163,10 @@ Json soak(Backend& backend, const Work& work, int frames, const std::vector<Fram
       const std::uint64_t rss = residentBytes();
       rssMax = std::max(rssMax, rss);
       samples.push_back({k + 1, rss, deviceBytes()});
+      // Progress on stderr, so that a long soak can be watched (and read if it is cut short).
+      std::fprintf(stderr, "strand_soak: %s %s frame %d rss %.2f MiB device %llu bytes\n",
+                   strand::toString(backend.kind()), work.name.c_str(), k + 1, mib(rss),
+                   static_cast<unsigned long long>(deviceBytes()));
     }
   }
   while (!pending.empty()) finishOldest();
