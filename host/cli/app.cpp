@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "strand/error.hpp"
+#include "strand/io/image_header.hpp"
 #include "strand/stage_registry.hpp"
 
 namespace strand::cli {
@@ -46,6 +47,9 @@ std::pair<int, int> parseSize(const std::string& text) {
   require(x != std::string::npos, ErrorCode::InvalidArgument, "--size", "expected WxH, got '" + text + "'");
   const int w = parseInt(text.substr(0, x), "--size"), h = parseInt(text.substr(x + 1), "--size");
   require(w > 0 && h > 0, ErrorCode::InvalidArgument, "--size", "width and height must be positive");
+  // A synthetic input is held in memory like a decoded one: the same cap,
+  // before anything is allocated for it.
+  io::requireWithinPixelCap(static_cast<std::uint64_t>(w), static_cast<std::uint64_t>(h), "--size " + text);
   return {w, h};
 }
 
@@ -151,12 +155,40 @@ std::shared_ptr<CLI::Formatter> helpFormatter() {
   return std::make_shared<HelpFormatter>();
 }
 
+namespace {
+// A word (a path, mostly) over this many characters is shortened in an
+// error line: a 5000-character path would bury the message.
+constexpr std::size_t kLongestWord = 240;
+constexpr std::size_t kWordEnds = 100;
+
+std::string shortenLongWords(const std::string& s) {
+  std::string out;
+  std::size_t start = 0;
+  while (start < s.size()) {
+    std::size_t end = s.find(' ', start);
+    if (end == std::string::npos) end = s.size();
+    const std::size_t n = end - start;
+    if (n > kLongestWord)
+      out += s.substr(start, kWordEnds) + "...(" + std::to_string(n - 2 * kWordEnds) +
+             " more characters)..." + s.substr(end - kWordEnds, kWordEnds);
+    else
+      out += s.substr(start, n);
+    if (end < s.size()) out += ' ';
+    start = end + 1;
+  }
+  return out;
+}
+}  // namespace
+
 std::string oneLine(std::string s) {
   for (char& c : s) {
-    if (c == '\n') c = ';';
+    if (c == '\n')
+      c = ';';
+    else if (c == '\r' || c == '\t')
+      c = ' ';
   }
   while (!s.empty() && (s.back() == ';' || s.back() == ' ')) s.pop_back();
-  return s;
+  return shortenLongWords(s);
 }
 
 std::string parseErrorMessage(const CLI::App& app, const CLI::ParseError& e) {

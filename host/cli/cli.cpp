@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,12 @@ int runCli(int argc, char** argv) {
     const bool internal = e.code() == ErrorCode::Internal || e.code() == ErrorCode::DeviceFailure ||
                           e.code() == ErrorCode::CompileFailure;
     return internal ? 1 : 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that cannot be examined (a symlink loop, a name
+    // too long, no permission): bad input, like an Io error.
+    const std::string path = e.path1().empty() ? "" : e.path1().string() + ": ";
+    std::fprintf(stderr, "strand: error: %s\n", oneLine(path + e.code().message()).c_str());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "strand: internal error: %s\n", oneLine(e.what()).c_str());
     return 1;

@@ -8,8 +8,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "strand/error.hpp"
+#include "strand/io/checked_file.hpp"
 #include "strand/io/flo_io.hpp"
 #include "strand/io/image_io.hpp"
+#include "strand/io/library_messages.hpp"
 
 namespace strand::eval {
 namespace fs = std::filesystem;
@@ -52,9 +54,8 @@ namespace {
 
 // 8-bit mask file -> one byte per pixel, 1 where the file is non-zero.
 std::vector<std::uint8_t> readMask(const fs::path& path, int w, int h) {
-  require(fs::exists(path), ErrorCode::Io, path.string(), "no such file");
-  const cv::Mat m = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  require(!m.empty(), ErrorCode::Io, path.string(), "cannot read mask image");
+  io::checkImageFile(path.string());  // regular, complete, within the pixel cap
+  const cv::Mat m = io::decodeImageFile(path.string(), cv::IMREAD_GRAYSCALE, "mask");
   require(m.cols == w && m.rows == h, ErrorCode::Io, path.string(),
           "mask is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + ", expected " +
               std::to_string(w) + "x" + std::to_string(h));
@@ -93,6 +94,15 @@ FlowEvalPair runPair(Backend& backend, const FlowParams& params, const std::stri
   return p;
 }
 
+// A region with no valid ground-truth pixel would print EPE 0 over 0
+// pixels: a perfect score for work that was not measured.
+void requireMeasuredRegions(const FlowEvalPair& p, const fs::path& gt) {
+  for (const auto& [region, e] : p.regions)
+    require(e.pixels > 0, ErrorCode::InvalidImage, gt.string(),
+            "the ground truth has no valid pixel in region '" + region + "' of " + p.name +
+                " (every vector unknown, or masked out): nothing to measure");
+}
+
 }  // namespace
 
 FlowEvalReport evaluateFlowDataset(Backend& backend, const std::string& dir, const FlowParams& params) {
@@ -111,6 +121,7 @@ FlowEvalReport evaluateFlowDataset(Backend& backend, const std::string& dir, con
       const auto sky = readMask(yos / "sky_mask.png", p.width, p.height);
       p.regions.emplace_back("without sky", flowErrors(flow, truth, invert(sky)));
     }
+    requireMeasuredRegions(p, yos / "yos9_gt.flo");
     r.pairs.push_back(std::move(p));
     // The same truth against the previous pair: the Barron et al. flow at
     // yos9 matches yos8 -> yos9 more closely (docs/optical-flow.md), so both
@@ -123,6 +134,7 @@ FlowEvalReport evaluateFlowDataset(Backend& backend, const std::string& dir, con
         const auto sky = readMask(yos / "sky_mask.png", q.width, q.height);
         q.regions.emplace_back("without sky", flowErrors(flow, truth, invert(sky)));
       }
+      requireMeasuredRegions(q, yos / "yos9_gt.flo");
       r.pairs.push_back(std::move(q));
     }
   } else {
@@ -149,6 +161,7 @@ FlowEvalReport evaluateFlowDataset(Backend& backend, const std::string& dir, con
       const auto occ = readMask(s / "gt" / "occlusions" / "frame_0002.png", p.width, p.height);
       p.regions.emplace_back("noc", flowErrors(flow, truth, both(valid, invert(occ))));
     }
+    requireMeasuredRegions(p, s / "gt" / "frame_0002.flo");
     r.pairs.push_back(std::move(p));
   }
   require(!r.pairs.empty(), ErrorCode::Io, dir,

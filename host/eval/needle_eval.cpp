@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <unordered_map>
 
 #include "strand/error.hpp"
@@ -78,9 +79,7 @@ NeedleEstimate estimate(const io::Json& object, const LineContext& at, const std
 // object.
 template <typename F>
 void readJsonLines(const std::string& path, F&& onRecord) {
-  io::requireRegularFile(path);
-  std::ifstream in(path);
-  require(in.good(), ErrorCode::Io, path, "cannot open");
+  std::istringstream in(io::readTextFile(path, "a JSON Lines file"));
   std::string text;
   int number = 0, records = 0;
   while (std::getline(in, text)) {

@@ -94,4 +94,22 @@ std::vector<std::string> implausibleRig(const StereoRig& rig) {
   return out;
 }
 
+std::vector<std::string> implausibleMirror(const MirrorCalibration& c, double mirrorPatternDistance) {
+  std::vector<std::string> out;
+  if (!std::isfinite(c.distance) || c.distance <= 0)
+    out.push_back(format("mirror distance d = %.4g mm is not a positive finite distance", c.distance));
+  else if (std::isfinite(mirrorPatternDistance) && c.distance > mirrorPatternDistance)
+    out.push_back(
+        format("mirror distance d = %.4g mm is farther than the mirrored pattern (%.1f mm), but the "
+               "mirror lies between the camera and its image",
+               c.distance, mirrorPatternDistance));
+  for (const auto& [name, rms] :
+       {std::pair<const char*, double>{"direct", c.rmsDirect}, {"mirror", c.rmsMirror}})
+    if (!std::isfinite(rms) || rms > kMaxMirrorResidualPx)
+      out.push_back(std::string(name) +
+                    format(" residual %.4g px RMS is over %.0f px: the fit explains nothing", rms,
+                           kMaxMirrorResidualPx));
+  return out;
+}
+
 }  // namespace strand::geometry

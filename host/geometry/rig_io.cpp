@@ -11,6 +11,7 @@
 #include "strand/error.hpp"
 #include "strand/geometry/camera_model.hpp"
 #include "strand/io/checked_file.hpp"
+#include "strand/io/image_header.hpp"
 
 namespace strand::geometry {
 namespace {
@@ -113,6 +114,9 @@ Intrinsics readIntrinsics(const Reader& in, const std::string& kName, const std:
   c.width = in.integer("image_width");
   c.height = in.integer("image_height");
   if (c.width <= 0 || c.height <= 0) in.fail("image_width", "image size must be positive");
+  // Maps and frames of this size are allocated later: the pixel cap now.
+  io::requireWithinPixelCap(static_cast<std::uint64_t>(c.width), static_cast<std::uint64_t>(c.height),
+                            in.path() + ": image_width x image_height");
   try {
     validateIntrinsics(c, kName);
   } catch (const Error& e) {

@@ -8,6 +8,7 @@
 #include "strand/error.hpp"
 #include "strand/geometry/camera_model.hpp"
 #include "strand/io/checked_file.hpp"
+#include "strand/io/library_messages.hpp"
 
 namespace strand::geometry {
 namespace {
@@ -195,9 +196,9 @@ StereoCalibrationResult calibrateStereoFiles(const std::vector<std::string>& lef
   auto load = [](const std::string& p) {
     io::checkImageFile(p);  // regular, complete, within the pixel cap
     try {
-      return cv::imread(p, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception&) {
-      return cv::Mat();
+      return io::decodeImageFile(p, cv::IMREAD_GRAYSCALE);
+    } catch (const Error&) {
+      return cv::Mat();  // the view is skipped with "cannot read image"
     }
   };
   for (std::size_t i = 0; i < leftPaths.size(); ++i) {

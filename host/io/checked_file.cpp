@@ -1,6 +1,7 @@
 #include "strand/io/checked_file.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -83,6 +84,42 @@ int nestingDepth(const std::string& text) {
   return deepest;
 }
 
+std::optional<IntegerOutOfRange> findIntegerOutOfRange(const std::string& text) {
+  const auto word = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.';
+  };
+  const std::size_t n = text.size();
+  int line = 1;
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+    } else if (c == '"') {
+      for (++i; i < n && text[i] != '"' && text[i] != '\n'; ++i)
+        if (text[i] == '\\') ++i;
+      if (i < n && text[i] == '\n') ++line;
+    } else if (c == '#') {
+      while (i + 1 < n && text[i + 1] != '\n') ++i;
+    } else if (std::isdigit(static_cast<unsigned char>(c)) && (i == 0 || !word(text[i - 1]))) {
+      std::size_t end = i;
+      while (end < n && std::isdigit(static_cast<unsigned char>(text[end]))) ++end;
+      const bool integer = end == n || !word(text[end]);
+      const bool negative = i > 0 && text[i - 1] == '-';
+      if (integer) {
+        // Leading zeros do not count; more than 10 digits never fit.
+        std::size_t first = i;
+        while (first + 1 < end && text[first] == '0') ++first;
+        const std::string digits = text.substr(first, end - first);
+        const std::string limit = negative ? "2147483648" : "2147483647";
+        if (digits.size() > limit.size() || (digits.size() == limit.size() && digits > limit))
+          return IntegerOutOfRange{line, (negative ? "-" : "") + text.substr(i, end - i)};
+      }
+      i = end - 1;
+    }
+  }
+  return std::nullopt;
+}
+
 void checkImageFile(const std::string& path) {
   requireRegularFile(path);
   // The pixel cap, from the header, before any decoder allocates.
@@ -108,23 +145,42 @@ void checkImageFile(const std::string& path) {
           "truncated JPEG (no end-of-image marker FF D9)");
 }
 
-cv::FileStorage openFileStorageForReading(const std::string& path) {
+std::string readTextFile(const std::string& path, const std::string& what) {
   requireRegularFile(path);
   std::error_code ec;
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   require(!ec, ErrorCode::Io, path, "cannot read the file size: " + ec.message());
-  require(size > 0, ErrorCode::Io, path, "file is empty");
   require(size <= kMaxTextFileBytes, ErrorCode::Io, path,
           "file is " + std::to_string(size) + " bytes, over the " + std::to_string(kMaxTextFileBytes) +
-              "-byte limit for calibration files");
+              "-byte limit for " + what);
   std::ifstream in(path, std::ios::binary);
   require(in.good(), ErrorCode::Io, path, std::string("cannot open: ") + std::strerror(errno));
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string text;
+  text.reserve(static_cast<std::size_t>(size));
+  // Read at most one byte past the cap: the file may grow after the check.
+  char buf[65536];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    require(text.size() <= kMaxTextFileBytes, ErrorCode::Io, path,
+            "grew past the " + std::to_string(kMaxTextFileBytes) + "-byte limit for " + what + " while read");
+  }
   require(!in.bad(), ErrorCode::Io, path, "read failed");
+  return text;
+}
+
+cv::FileStorage openFileStorageForReading(const std::string& path) {
+  const std::string text = readTextFile(path, "calibration files");
+  require(!text.empty(), ErrorCode::Io, path, "file is empty");
   const int depth = nestingDepth(text);
   require(depth <= kMaxNestingDepth, ErrorCode::InvalidArgument, path,
           "nesting is " + std::to_string(depth) + " levels deep, over the limit of " +
               std::to_string(kMaxNestingDepth) + " (not a calibration file)");
+  // OpenCV's parser reads integers into an int and wraps the rest silently
+  // (image_width: 99999999999 became 1215752191).
+  if (const auto big = findIntegerOutOfRange(text))
+    throw Error(ErrorCode::InvalidArgument, path,
+                "line " + std::to_string(big->line) + ": the integer " + big->text +
+                    " does not fit in 32 bits (OpenCV would wrap it)");
   cv::FileStorage fs;
   try {
     // Parse the bytes already checked, not the path again (it could change).

@@ -11,18 +11,13 @@
 #include "strand/io/checked_file.hpp"
 #include "strand/io/float_tiff.hpp"
 #include "strand/io/image_header.hpp"
+#include "strand/io/library_messages.hpp"
 
 namespace strand::io {
 
 Image readGrey(const std::string& path, const GreyOptions& options) {
   checkImageFile(path);
-  cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, path, std::string("cannot decode image: ") + e.what());
-  }
-  require(!m.empty(), ErrorCode::Io, path, "cannot read image (unknown format or corrupt file)");
+  const cv::Mat m = decodeImageFile(path, cv::IMREAD_UNCHANGED);
   // Formats whose header is not read before decoding are capped here.
   requireWithinPixelCap(static_cast<std::uint64_t>(m.cols), static_cast<std::uint64_t>(m.rows), path);
   return toGrey(m, options);

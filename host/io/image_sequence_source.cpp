@@ -6,6 +6,7 @@
 
 #include "strand/error.hpp"
 #include "strand/io/checked_file.hpp"
+#include "strand/io/library_messages.hpp"
 
 namespace strand::io {
 
@@ -54,13 +55,7 @@ std::optional<Frame> ImageSequenceSource::next() {
   std::error_code ec;
   require(std::filesystem::exists(frame.path, ec), ErrorCode::Io, frame.path, "no such file (" + which + ")");
   checkImageFile(frame.path);
-  try {
-    frame.image = cv::imread(frame.path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw Error(ErrorCode::Io, frame.path, "cannot decode image (" + which + "): " + e.what());
-  }
-  require(!frame.image.empty(), ErrorCode::Io, frame.path,
-          "cannot read image (" + which + "; unknown format or corrupt file)");
+  frame.image = decodeImageFile(frame.path, cv::IMREAD_UNCHANGED, which);
   validateFrameMat(frame.image, frame.path + " (" + which + ")");
   shape_.check(frame, info().name);
   ++delivered_;

@@ -1,5 +1,6 @@
 #include "strand/io/video_source.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/videoio.hpp>
@@ -7,6 +8,7 @@
 #include <system_error>
 
 #include "strand/error.hpp"
+#include "strand/io/image_header.hpp"
 
 namespace strand::io {
 
@@ -18,6 +20,18 @@ std::optional<int> expectedFrames(const cv::VideoCapture& capture, const FrameRa
   const double n = capture.get(cv::CAP_PROP_FRAME_COUNT);
   if (!std::isfinite(n) || n <= range.start || n > 1e9) return std::nullopt;
   return (static_cast<int>(n) - 1 - range.start) / range.step + 1;
+}
+
+// The pixel cap from the container's (or camera's) declared frame size,
+// before the first frame is decoded; a size it does not declare is checked
+// on the decoded frames (next()).
+void requireDeclaredSizeWithinCap(const cv::VideoCapture& capture, const std::string& name) {
+  const double w = capture.get(cv::CAP_PROP_FRAME_WIDTH), h = capture.get(cv::CAP_PROP_FRAME_HEIGHT);
+  if (!(std::isfinite(w) && std::isfinite(h) && w > 0 && h > 0)) return;
+  const double most = 1e15;  // far over any cap; keeps the conversion defined
+  requireWithinPixelCap(static_cast<std::uint64_t>(std::min(w, most)),
+                        static_cast<std::uint64_t>(std::min(h, most)),
+                        name + " (the container's frame size)");
 }
 
 double fallbackFps(const cv::VideoCapture& capture, const SourceOptions& options) {
@@ -61,6 +75,7 @@ std::unique_ptr<VideoSource> VideoSource::openFile(const std::string& path, cons
   require(opened && capture->isOpened(), ErrorCode::Io, path,
           std::string("cannot open video (OpenCV's ") + (ffmpeg ? "FFmpeg backend" : "video backends") +
               " cannot read it: not a video, an unsupported codec, or a damaged file)");
+  requireDeclaredSizeWithinCap(*capture, path);
   SourceInfo info{path, InputKind::Video, expectedFrames(*capture, options.range, false),
                   sourceFps(*capture, options)};
   const double fps = fallbackFps(*capture, options);
@@ -80,6 +95,7 @@ std::unique_ptr<VideoSource> VideoSource::openCamera(int index, const SourceOpti
   }
   require(opened && capture->isOpened(), ErrorCode::Io, name,
           "cannot open camera " + std::to_string(index) + " (no such device, or it is busy or not readable)");
+  requireDeclaredSizeWithinCap(*capture, name);
   SourceInfo info{name, InputKind::Camera, expectedFrames(*capture, options.range, true),
                   sourceFps(*capture, options)};
   const double fps = fallbackFps(*capture, options);
@@ -124,6 +140,9 @@ std::optional<Frame> VideoSource::next() {
                 "cannot decode frame " + std::to_string(position_) + ": " + e.what());
   }
   frame.index = position_++;
+  requireWithinPixelCap(static_cast<std::uint64_t>(frame.image.cols),
+                        static_cast<std::uint64_t>(frame.image.rows),
+                        info().name + " (" + frame.describe() + ")");
   const double ms = capture_->get(cv::CAP_PROP_POS_MSEC);
   frame.timestampMs = std::isfinite(ms) && ms > 0 ? ms : frame.index * 1000.0 / fps_;
   validateFrameMat(frame.image, info().name + " (" + frame.describe() + ")");

@@ -8,12 +8,14 @@
 
 #include "strand/cli/commands.hpp"
 #include "strand/error.hpp"
+#include "strand/geometry/calibration_plausibility.hpp"
 #include "strand/geometry/mirror_calibration.hpp"
 #include "strand/geometry/mirror_side.hpp"
 #include "strand/geometry/rig_io.hpp"
 #include "strand/io/checked_file.hpp"
 #include "strand/io/distinct_paths.hpp"
 #include "strand/io/json.hpp"
+#include "strand/io/library_messages.hpp"
 #include "strand/stage_registry.hpp"
 
 namespace strand::cli {
@@ -43,6 +45,7 @@ std::string millimetres(double mm) {
 // The start of the refinement without --nominal-distance is estimated;
 // these are the angles a given distance comes with by default.
 constexpr float kNominalTheta = 0.0f, kNominalPhi = 45.0f;
+constexpr float kMaxNominalDistanceM = 10.0f;
 
 struct CalibrateMirrorArgs {
   std::string image, camera, grid, out, pattern = "circles", mirrorSide = "right", solver = "lm";
@@ -57,6 +60,32 @@ struct CalibrateMirrorArgs {
 int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   const geometry::PatternSpec pattern =
       geometry::patternFromText(args.pattern, args.grid, args.spacing, "--grid", "--spacing");
+  // The solver's options and start first: a bad value is refused before any file is read.
+  geometry::MirrorCalibrationOptions options;
+  const std::string solver = args.solver;
+  require(solver == "lm" || solver == "gn", ErrorCode::InvalidArgument, "--solver", "expected lm or gn");
+  options.solver =
+      solver == "lm" ? geometry::MirrorSolver::LevenbergMarquardt : geometry::MirrorSolver::GaussNewton;
+  options.stepScale = args.stepScale;
+  options.maxIterations = args.maxIterations;
+  options.refinePose = !args.fixedPose;
+  std::optional<geometry::MirrorParams> nominal;
+  if (args.nominalDistance) {
+    geometry::MirrorParams x;
+    x.r = *args.nominalDistance * 1000.0;  // metres -> mm, the pattern's unit
+    // A mirror beside the camera is centimetres away; 1e30 m only sends the
+    // solver to a "converged" nonsense (issue 13, item 7).
+    require(x.r > 0 && *args.nominalDistance <= kMaxNominalDistanceM, ErrorCode::InvalidArgument,
+            "--nominal-distance",
+            "must be in (0, " + paramText(kMaxNominalDistanceM) + "] metres, got " +
+                paramText(*args.nominalDistance));
+    x.theta = args.nominalTheta.value_or(kNominalTheta) * kDeg;
+    x.phi = args.nominalPhi.value_or(kNominalPhi) * kDeg;
+    nominal = x;
+  } else {
+    require(!args.nominalTheta && !args.nominalPhi, ErrorCode::InvalidArgument,
+            "--nominal-theta/--nominal-phi", "need --nominal-distance (without it the start is estimated)");
+  }
   const std::string out = args.out;
   io::requireDistinctOutputs({{"--image", args.image}, {"--camera", args.camera}}, {{"--out", out}});
   const geometry::Intrinsics camera = geometry::readCamera(args.camera);
@@ -64,8 +93,7 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
   const std::string imagePath = args.image;
   require(std::filesystem::exists(imagePath), ErrorCode::Io, imagePath, "no such file");
   io::checkImageFile(imagePath);  // regular, complete, within the pixel cap
-  const cv::Mat frame = cv::imread(imagePath, cv::IMREAD_GRAYSCALE);
-  require(!frame.empty(), ErrorCode::Io, imagePath, "cannot read image (unknown format or corrupt file)");
+  const cv::Mat frame = io::decodeImageFile(imagePath, cv::IMREAD_GRAYSCALE);
   require(frame.cols == camera.width && frame.rows == camera.height, ErrorCode::InvalidArgument, imagePath,
           "image is " + std::to_string(frame.cols) + "x" + std::to_string(frame.rows) +
               " but the camera was calibrated at " + std::to_string(camera.width) + "x" +
@@ -107,27 +135,6 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
               "; the pattern must be seen directly and in the mirror");
   for (auto& p : direct) p = geometry::directToFrame(split, p);
   for (auto& p : mirrored) p = geometry::mirrorToFrame(split, p);
-
-  geometry::MirrorCalibrationOptions options;
-  const std::string solver = args.solver;
-  require(solver == "lm" || solver == "gn", ErrorCode::InvalidArgument, "--solver", "expected lm or gn");
-  options.solver =
-      solver == "lm" ? geometry::MirrorSolver::LevenbergMarquardt : geometry::MirrorSolver::GaussNewton;
-  options.stepScale = args.stepScale;
-  options.maxIterations = args.maxIterations;
-  options.refinePose = !args.fixedPose;
-  std::optional<geometry::MirrorParams> nominal;
-  if (args.nominalDistance) {
-    geometry::MirrorParams x;
-    x.r = *args.nominalDistance * 1000.0;  // metres -> mm, the pattern's unit
-    require(x.r > 0, ErrorCode::InvalidArgument, "--nominal-distance", "must be > 0");
-    x.theta = args.nominalTheta.value_or(kNominalTheta) * kDeg;
-    x.phi = args.nominalPhi.value_or(kNominalPhi) * kDeg;
-    nominal = x;
-  } else {
-    require(!args.nominalTheta && !args.nominalPhi, ErrorCode::InvalidArgument,
-            "--nominal-theta/--nominal-phi", "need --nominal-distance (without it the start is estimated)");
-  }
 
   // A mirror image is always farther from the camera than its object
   // (geometry/mirror_side.hpp): a nearer "mirror" view means the regions
@@ -184,6 +191,11 @@ int runCalibrateMirror(const CalibrateMirrorArgs& args) {
           "did not converge in " + std::to_string(c.iterations) +
               " iterations (try --solver lm, a smaller --step-scale, or a closer --nominal-distance); "
               "nothing written");
+  const std::vector<std::string> absurd = geometry::implausibleMirror(c, sideCheck.mirrorDistance);
+  std::string why;
+  for (const std::string& a : absurd) why += (why.empty() ? "" : "; ") + a;
+  require(absurd.empty(), ErrorCode::InvalidArgument, "calibrate-mirror",
+          "converged to an implausible result: " + why + "; nothing written");
   geometry::MirrorFile file;
   file.params = c.params;
   file.rmsDirect = c.rmsDirect;

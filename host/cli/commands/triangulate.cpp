@@ -59,8 +59,7 @@ bool isSkipped(const std::string& line) {
 
 // Reads the matches; any malformed line is InvalidArgument naming the file and line.
 std::vector<Match> readMatches(const std::string& path) {
-  std::ifstream in(path);
-  require(in.good(), ErrorCode::Io, path, "cannot open the points file");
+  std::istringstream in(io::readTextFile(path, "a points CSV"));
   std::string line;
   int number = 0;
   std::vector<std::string> header;

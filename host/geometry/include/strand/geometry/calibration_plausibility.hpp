@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "strand/geometry/camera.hpp"
+#include "strand/geometry/mirror_calibration.hpp"
 
 namespace strand::geometry {
 
@@ -44,5 +45,16 @@ inline constexpr double kMaxFocalMismatch = 0.10;
 std::vector<std::string> implausibleIntrinsics(const Intrinsics& camera, const std::string& name);
 // Both cameras, then the focal lengths of the pair.
 std::vector<std::string> implausibleRig(const StereoRig& rig);
+
+// A mirror calibration that "converged" to a result no mirror gives. Unlike
+// the lens checks these are errors (calibrate-mirror writes nothing):
+//   - the distance d not finite and positive, or farther than the mirrored
+//     pattern (mirrorPatternDistance, mm): the plane lies between the camera
+//     and every virtual point it shows;
+//   - a direct or mirror RMS residual over kMaxMirrorResidualPx (5 px): a
+//     fit that leaves pixels that far off explains nothing (good fits are
+//     well under 1 px).
+inline constexpr double kMaxMirrorResidualPx = 5.0;
+std::vector<std::string> implausibleMirror(const MirrorCalibration& c, double mirrorPatternDistance);
 
 }  // namespace strand::geometry

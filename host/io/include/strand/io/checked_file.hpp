@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,13 +28,27 @@ void requireRegularFile(const std::string& path);
 // error, not a grey-padded image.
 void checkImageFile(const std::string& path);
 
+// The whole of a text input (CSV, JSON Lines, calibration files) after
+// requireRegularFile and the kMaxTextFileBytes cap; `what` names the kind
+// in the refusal ("the points CSV"). Throws Io naming the path.
+std::string readTextFile(const std::string& path, const std::string& what);
+
 // The deepest nesting of brackets, braces, XML elements or YAML block
 // indentation in `text` (quoted strings and comments skipped).
 int nestingDepth(const std::string& text);
 
+// The first integer literal in `text` (a digit run bounded by neither a
+// letter, a digit, '_' nor '.'; quoted strings and # comments skipped) that
+// does not fit in a 32-bit int, with its line; OpenCV's parser would wrap it.
+struct IntegerOutOfRange {
+  int line = 0;
+  std::string text;
+};
+std::optional<IntegerOutOfRange> findIntegerOutOfRange(const std::string& text);
+
 // Opens a FileStorage (YAML/XML/JSON) for reading after the checks above, the
-// size cap and the nesting limit. Throws Io (or InvalidArgument for nesting)
-// naming the file.
+// size cap, the nesting limit and no integer that OpenCV would wrap. Throws
+// Io (or InvalidArgument for nesting and integers) naming the file.
 cv::FileStorage openFileStorageForReading(const std::string& path);
 
 // Writes `bytes` to `path` through writeFileAtomically (atomic_file.hpp):
