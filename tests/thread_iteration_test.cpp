@@ -16,6 +16,7 @@
 #include "strand/eval/synthetic_thread.hpp"
 #include "strand/io/convert.hpp"
 #include "strand/segmentation.hpp"
+#include "strand/tracking/thread_ends.hpp"
 #include "strand/tracking/thread_energy.hpp"
 #include "strand/tracking/thread_fit.hpp"
 #include "strand/tracking/thread_iteration.hpp"
@@ -277,11 +278,44 @@ TEST(ThreadIteration, FollowsThePulledThreadsLength) {
         r.views[0].rmsPx, r.views[1].rmsPx);
     worst = std::max(worst, std::abs(error));
   }
-  // Measured: within 1.4 % on every frame (the target is 2 %); the
-  // shape drifts, RMS 0.13 mm at frame 3 to 1.07 mm at frame 30 (max 1.8)
-  // while the image residual stays 0.13-0.15 px: the drift is in depth.
+  // Measured: within 1.9 % on every frame (the target is 2 %); the
+  // shape drifts, RMS 0.14 mm at frame 3 to 1.05 mm at frame 30 (max 1.8)
+  // while the image residual stays 0.11-0.16 px: the drift is in depth.
   EXPECT_LT(worst, 0.02);
   EXPECT_LT(distanceToTruth(curve, scene.threads(30).at(0)).rms, 1.5);
+}
+
+// The thread model as the initialisation would give it: one control point
+// per 8 mm of the curve.
+ThreadCurve coarse(const ThreadCurve& c) {
+  return fitThreadCurve(c.pointsEvery(1.0), std::max(4, static_cast<int>(std::lround(c.length() / 8.0))))
+      .curve;
+}
+
+TEST(ThreadIteration, ALongStartShrinksToTheThread) {
+  // Frame 45 of the pulled thread (54.5 mm) from its own curve continued
+  // 30 % beyond the free end and refitted coarsely (71 mm, 9 control
+  // points): the free end moves back along the curve, a knot goes.
+  const eval::ThreadScene scene(eval::ThreadCase::Pulled, sceneOptions());
+  const ThreadCurve truth = scene.threads(45).at(0);
+  const ThreadCurve start = coarse(moveEnds(truth, 0.0, 0.3 * truth.length()));
+  const Fields f = segmentPair(scene.render(45));
+  ThreadIterationOptions o;
+  o.maxIterations = 300;  // 16 mm at most maxStepPx a step
+  const ThreadIterationResult r = iterate(start, f.left, f.right, scene.rig(), o);
+  const double error = (r.curve.length() - truth.length()) / truth.length();
+  const Distance d = distanceToTruth(r.curve, truth);
+  std::printf(
+      "coarse shrink: %.2f mm -> %.2f mm, %d -> %d control points (truth %.2f, %+.2f %%), RMS %.3f max %.3f "
+      "mm, "
+      "%d iterations\n",
+      start.length(), r.curve.length(), start.controlCount(), r.curve.controlCount(), truth.length(),
+      100 * error, d.rms, d.max, r.iterations);
+  // Measured: 54.24 mm (-0.57 %), 9 -> 8 control points, RMS 0.06 mm, 33 iterations.
+  EXPECT_LT(std::abs(error), 0.01);
+  EXPECT_LT(d.rms, 0.5);
+  EXPECT_LT(r.curve.controlCount(), start.controlCount());
+  EXPECT_TRUE(r.converged);
 }
 
 TEST(ThreadIteration, BadInputIsRefused) {

@@ -77,8 +77,20 @@ void drawThread(cv::Mat& coverage, const geometry::View& view, const tracking::T
     px.push_back(uv);
     radius.push_back(f * 0.5 * diameterMm / geometry::depthInView(view, x));
   }
+  if (px.size() < 2) return;
+  // The thread is cut flat at its ends (as a suture is cut, or where it
+  // enters the tissue): the segments near an end cover nothing beyond the
+  // line across it there, so the thread in the pictures is as long as the
+  // truth's curve (round caps would add a radius at each end).
+  std::vector<double> arc(px.size(), 0.0);
+  for (std::size_t i = 1; i < px.size(); ++i) arc[i] = arc[i - 1] + (px[i] - px[i - 1]).norm();
+  const Eigen::Vector2d startOut = (px.front() - px[std::min<std::size_t>(px.size() - 1, 4)]).normalized();
+  const Eigen::Vector2d endOut =
+      (px.back() - px[px.size() - 1 - std::min<std::size_t>(px.size() - 1, 4)]).normalized();
   for (std::size_t i = 1; i < px.size(); ++i) {
     const Eigen::Vector2d a = px[i - 1], d = px[i] - px[i - 1];
+    const double nearEnd = std::max(radius[i - 1], radius[i]) + 2.0;
+    const bool cutStart = arc[i] < nearEnd, cutEnd = arc.back() - arc[i - 1] < nearEnd;
     const double r0 = radius[i - 1], r1 = radius[i], reach = std::max(r0, r1) + 1.0;
     const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), px[i].x()) - reach)));
     const int x1 =
@@ -94,7 +106,9 @@ void drawThread(cv::Mat& coverage, const geometry::View& view, const tracking::T
         const double t = dd > 0 ? std::clamp((q - a).dot(d) / dd, 0.0, 1.0) : 0.0;
         const double dist = (q - (a + t * d)).norm();
         const double r = r0 + t * (r1 - r0);
-        const double cov = std::clamp(r + 0.5 - dist, 0.0, std::min(1.0, 2.0 * r));
+        double cov = std::clamp(r + 0.5 - dist, 0.0, std::min(1.0, 2.0 * r));
+        if (cutStart) cov *= std::clamp(0.5 - (q - px.front()).dot(startOut), 0.0, 1.0);
+        if (cutEnd) cov *= std::clamp(0.5 - (q - px.back()).dot(endOut), 0.0, 1.0);
         row[x] = std::max(row[x], static_cast<float>(cov));
       }
     }

@@ -11,6 +11,7 @@
 #include "strand/error.hpp"
 #include "strand/geometry/camera_model.hpp"
 #include "strand/geometry/projection.hpp"
+#include "strand/tracking/thread_ends.hpp"
 #include "strand/tracking/thread_knots.hpp"
 
 namespace strand::tracking {
@@ -100,6 +101,88 @@ double totalEnergy(const ThreadCurve& curve, const RidgeField* fields, const geo
   return e;
 }
 
+// Eq. 3.8-3.9 along the curve itself (section 3.6.3): phi(s), the mean over
+// both views of (-dE - V_cl) / V_cl at the curve's point s mm outward from
+// the end (on its continuation beyond the end, or inside it) with the
+// curve's own tangent there. E_end = phi^2 is least where phi crosses zero:
+// the end moves endGain times the way to the first crossing (outward while
+// on the thread, inward while off it), at most maxStepPx in either image.
+// Searching the path the end will move on keeps the search and the move
+// consistent where the end curves (a straight image line would leave it).
+double endMoveAlongCurve(const ThreadCurve& curve, bool atStart, const RidgeField* fields,
+                         const geometry::View* views, const double* globalCutoff, const double* background,
+                         const ForceOptions& o) {
+  auto project = [&](double mm, int v) {
+    const EndPosition e = positionBeyondEnd(curve, atStart, mm);
+    geometry::CurveFrame f;
+    f.point = e.point;
+    f.tangent = e.tangent;
+    return geometry::tryProjectFrame(views[v], f);
+  };
+  double pxPerMm = 0.0;
+  for (int v = 0; v < 2; ++v)
+    if (const auto p = project(0.0, v)) pxPerMm = std::max(pxPerMm, p->tangent.norm());
+  if (!(pxPerMm > 1e-9)) return 0.0;
+  // V_cl at this end: the mean of the local foreground (the strongest |V|
+  // across the curve 4 to 12 px inside the end, past the ridge's own decay
+  // at the end) and the background, within [V_cl / 2, V_cl]: the ridge's
+  // strength varies along a thread (depth, direction against the epipolar
+  // lines, the segmentation's scales), and a global V_cl stops the ends
+  // early where it is weaker.
+  double cutoff[2] = {globalCutoff[0], globalCutoff[1]};
+  for (int v = 0; v < 2; ++v) {
+    double sum = 0.0;
+    int count = 0;
+    for (double px = 4.0; px <= 12.0; px += 1.0) {
+      const auto p = project(-px / pxPerMm, v);
+      if (!p || !fields[v].inside(p->pixel)) continue;
+      const auto t = imageTangent(*p);
+      if (!t) continue;
+      const Eigen::Vector2d n(-t->y(), t->x());
+      double best = 0.0;
+      for (double s = -o.searchPx; s <= o.searchPx; s += 0.5)
+        best = std::max(best, fields[v].magnitude(p->pixel + s * n));
+      sum += best;
+      ++count;
+    }
+    if (count > 0)
+      cutoff[v] = std::clamp(0.5 * (sum / count + background[v]), 0.5 * globalCutoff[v], globalCutoff[v]);
+  }
+  auto phi = [&](double mm) -> std::optional<double> {
+    double sum = 0.0;
+    for (int v = 0; v < 2; ++v) {
+      const auto p = project(mm, v);
+      if (!p || !fields[v].inside(p->pixel)) return std::nullopt;
+      const auto t = imageTangent(*p);
+      if (!t) return std::nullopt;
+      sum += (-pointEnergy(fields[v], p->pixel, *t) - cutoff[v]) / std::max(cutoff[v], 1e-12);
+    }
+    return 0.5 * sum;
+  };
+  constexpr double kStepPx = 0.25;
+  const double stepMm = kStepPx / pxPerMm;
+  const int k = static_cast<int>(std::floor(o.maxStepPx / kStepPx));
+  const auto phi0 = phi(0.0);
+  if (!phi0) return 0.0;
+  const double direction = *phi0 > 0.0 ? 1.0 : -1.0;
+  double previous = *phi0, s = 0.0, step = direction * k * stepMm;
+  for (int i = 1; i <= k; ++i) {
+    const double si = direction * i * stepMm;
+    const auto value = phi(si);
+    if (!value) {  // out of the image: go no further
+      step = s;
+      break;
+    }
+    if ((*value > 0.0) != (*phi0 > 0.0)) {
+      step = s + previous / (previous - *value) * (si - s);
+      break;
+    }
+    previous = *value;
+    s = si;
+  }
+  return o.endGain * step;
+}
+
 // Control point post-processing (section 3.6.5): one knot in or out so
 // that the count follows the length.
 ThreadCurve adaptControlPoints(const ThreadCurve& curve, const ThreadIterationOptions& o) {
@@ -175,6 +258,7 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
     cutoff[v] = o.cutoff > 0.0 ? o.cutoff
                                : autoCutoff(start, fields[v], views[v], o.forces.searchPx, o.sampleSpacingMm);
 
+  const double background[2] = {fields[0].meanMagnitude(), fields[1].meanMagnitude()};
   ThreadIterationResult result{start, 0, false, 0.0, 0.0, 0.0, {}};
   ThreadCurve curve = start;
   double energy = totalEnergy(curve, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
@@ -184,6 +268,9 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
   double scale = 1.0;
   constexpr double kMinScale = 1.0 / 64.0;
   constexpr int kAdaptEvery = 5;
+  const bool alongCurve = o.moveEnds && o.endUpdate == EndUpdate::AlongCurve;
+  const bool endsInFit = o.moveEnds && o.endUpdate == EndUpdate::ControlPoints;
+  bool normalDone = false;  // the backtracking floor: no normal descent left
   while (result.iterations < o.maxIterations) {
     ++result.iterations;
     ForceOptions forces = o.forces;
@@ -194,6 +281,7 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
     const Eigen::MatrixXd A = curve.basisMatrix(us);  // Eq. 3.12
     const auto k = static_cast<Eigen::Index>(us.size());
     Eigen::MatrixX3d dP = Eigen::MatrixX3d::Zero(k, 3);
+    double endMm[2] = {0.0, 0.0};  // along the curve, outward, at u = 0 and u = 1
     for (Eigen::Index j = 0; j < k; ++j) {
       const geometry::CurveFrame f = curve.frame(us[static_cast<std::size_t>(j)]);  // Eq. 3.13
       geometry::StereoFrameProjection proj;
@@ -218,7 +306,9 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
         tangentPx[v] = p.tangent.norm();
         if (end && o.moveEnds) {  // Eq. 3.8-3.9, 3.11
           const Eigen::Vector2d outward = j == 0 ? Eigen::Vector2d(-*t) : *t;
-          along[v] = endForce(fields[v], p.pixel, outward, cutoff[v], forces).dot(*t);
+          // Along the curve the end force is its own line search (to where
+          // |V| falls to V_cl), so the backtracking does not scale it.
+          along[v] = endForce(fields[v], p.pixel, outward, cutoff[v], alongCurve ? o.forces : forces).dot(*t);
         }
       }
       if (!seen) continue;
@@ -237,49 +327,73 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
       Eigen::Vector3d d = c(1) * f.normal + c(2) * f.binormal;
       // The ends also move along the 3-D tangent by the end forces (Eq.
       // 3.11): alpha t projects to alpha |J t| px along each image tangent;
-      // alpha is the least-squares fit of both views' moves.
-      if (end && o.moveEnds)
-        d += f.tangent * (along[0] * tangentPx[0] + along[1] * tangentPx[1]) /
-             (tangentPx[0] * tangentPx[0] + tangentPx[1] * tangentPx[1]);
+      // alpha is the least-squares fit of both views' moves, at most
+      // maxStepPx in either view.
+      if (end && o.moveEnds) {
+        const double jt2 = tangentPx[0] * tangentPx[0] + tangentPx[1] * tangentPx[1];
+        const double limit = o.forces.maxStepPx / std::max(tangentPx[0], tangentPx[1]);
+        const double alpha =
+            jt2 > 1e-12 ? std::clamp((along[0] * tangentPx[0] + along[1] * tangentPx[1]) / jt2, -limit, limit)
+                        : 0.0;
+        if (endsInFit) d += f.tangent * alpha;
+      }
       dP.row(j) = d.transpose();
     }
 
-    Eigen::MatrixX3d dC;
-    if (o.update == ControlPointUpdate::Transpose) {
-      // Eq. 3.17-3.19.
-      const Eigen::VectorXd D = A.transpose() * Eigen::VectorXd::Ones(k);
-      dC = (A.transpose() * dP).array().colwise() / D.array().max(1e-12);
-      dC.row(0) = dP.row(0);
-      dC.row(dC.rows() - 1) = dP.row(k - 1);
-    } else {
-      Eigen::MatrixXd N = A.transpose() * A;
-      const double lambda = o.regularisation * N.diagonal().mean();
-      N.diagonal().array() += lambda;
-      dC = N.ldlt().solve(A.transpose() * dP);
-    }
-    const double move = dC.rowwise().norm().maxCoeff();
-    ThreadCurve candidate(Eigen::Matrix3Xd(curve.controlPoints() + dC.transpose()), curve.knots());
-    const double candidateEnergy =
-        totalEnergy(candidate, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
-    if (o.backtracking && candidateEnergy > energy) {
-      scale *= 0.5;
-      if (scale < kMinScale) {
-        result.converged = true;
-        break;
+    double move = 0.0;
+    bool stepTaken = false;
+    if (!normalDone) {
+      Eigen::MatrixX3d dC;
+      if (o.update == ControlPointUpdate::Transpose) {
+        // Eq. 3.17-3.19.
+        const Eigen::VectorXd D = A.transpose() * Eigen::VectorXd::Ones(k);
+        dC = (A.transpose() * dP).array().colwise() / D.array().max(1e-12);
+        dC.row(0) = dP.row(0);
+        dC.row(dC.rows() - 1) = dP.row(k - 1);
+      } else {
+        Eigen::MatrixXd N = A.transpose() * A;
+        const double lambda = o.regularisation * N.diagonal().mean();
+        N.diagonal().array() += lambda;
+        dC = N.ldlt().solve(A.transpose() * dP);
       }
-      continue;
+      move = dC.rowwise().norm().maxCoeff();
+      ThreadCurve candidate(Eigen::Matrix3Xd(curve.controlPoints() + dC.transpose()), curve.knots());
+      const double candidateEnergy =
+          totalEnergy(candidate, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
+      if (o.backtracking && candidateEnergy > energy) {
+        scale *= 0.5;
+        if (scale < kMinScale) normalDone = true;
+      } else {
+        curve = std::move(candidate);
+        energy = candidateEnergy;
+        scale = std::min(1.0, 2.0 * scale);
+        stepTaken = true;
+      }
     }
-    curve = std::move(candidate);
-    energy = candidateEnergy;
-    scale = std::min(1.0, 2.0 * scale);
-    result.lastMoveMm = move;
-    if (move < o.toleranceMm) {
+    double endMove = 0.0;
+    if (alongCurve) {
+      // Length change (section 3.6.3): the ends move along the curve, its
+      // shape kept (thread_ends.hpp).
+      for (int e = 0; e < 2; ++e)
+        endMm[e] = endMoveAlongCurve(curve, e == 0, fields, views, cutoff, background, o.forces);
+      endMove = std::max(std::abs(endMm[0]), std::abs(endMm[1]));
+      if (endMove >= 0.1 * o.toleranceMm) {
+        curve = moveEnds(curve, endMm[0], endMm[1]);
+        energy = totalEnergy(curve, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
+      }
+    }
+    result.lastMoveMm = std::max(stepTaken ? move : 0.0, endMove);
+    const bool endsStill = endMove < o.toleranceMm;
+    if ((normalDone || (stepTaken && move < o.toleranceMm)) && endsStill) {
       result.converged = true;
       break;
     }
     // Control point post-processing every few accepted steps (the knot
     // removal's deviation check is the costly part), and once at the end.
-    if (o.adaptControlPoints && result.iterations % kAdaptEvery == 0) curve = adaptControlPoints(curve, o);
+    if (o.adaptControlPoints && result.iterations % kAdaptEvery == 0) {
+      curve = adaptControlPoints(curve, o);
+      energy = totalEnergy(curve, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
+    }
   }
   if (o.adaptControlPoints) {
     curve = adaptControlPoints(curve, o);

@@ -31,6 +31,17 @@ enum class ControlPointUpdate {
   LeastSquares,
 };
 
+// How the ends follow the end-point forces (Eq. 3.8-3.9, 3.11).
+enum class EndUpdate {
+  // The ends move along the curve itself (thread_ends.hpp): the curve is
+  // cut or its end spans continued, the rest of its shape kept exactly.
+  AlongCurve,
+  // The end samples' tangential moves go into the control point fit with
+  // the normal moves (the first version: the fit spreads them over the end
+  // span, so a coarse curve's ends hardly move).
+  ControlPoints,
+};
+
 struct ThreadIterationOptions {
   ForceOptions forces;
   ControlPointUpdate update = ControlPointUpdate::LeastSquares;
@@ -50,6 +61,7 @@ struct ThreadIterationOptions {
   // the starting curve's samples) and background (|V| over the image) means.
   double cutoff = 0.0;
   bool moveEnds = true;  // the end-point forces (length change)
+  EndUpdate endUpdate = EndUpdate::AlongCurve;
   // Control points follow the length: one per mmPerControlPoint (at least
   // 4); a knot is inserted in the longest span when there are fewer, one is
   // removed (within knotToleranceMm) when there are more than one too many.
