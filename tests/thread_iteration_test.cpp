@@ -285,6 +285,36 @@ TEST(ThreadIteration, FollowsThePulledThreadsLength) {
   EXPECT_LT(distanceToTruth(curve, scene.threads(30).at(0)).rms, 1.5);
 }
 
+TEST(ThreadIteration, FollowsTheFigure8FrameToFrame) {
+  // Table 3.1's first case: the free end on a figure-8 at 11.3 mm/s, every
+  // frame (0.38 mm of end travel) from the previous result, for 2 s.
+  const eval::ThreadScene scene(eval::ThreadCase::Figure8, sceneOptions());
+  ThreadCurve curve = scene.threads(0).at(0);
+  ThreadIterationOptions o;
+  double worst = 0.0, worstRms = 0.0, worstResidual = 0.0;
+  for (int frame = 1; frame <= 60; ++frame) {
+    const Fields f = segmentPair(scene.render(frame));
+    const ThreadIterationResult r = iterate(curve, f.left, f.right, scene.rig(), o);
+    o.cutoff = 0.5 * (r.views[0].cutoff + r.views[1].cutoff);
+    curve = r.curve;
+    const ThreadCurve truth = scene.threads(frame).at(0);
+    worst = std::max(worst, std::abs(curve.length() - truth.length()) / truth.length());
+    worstRms = std::max(worstRms, distanceToTruth(curve, truth).rms);
+    worstResidual = std::max({worstResidual, r.views[0].rmsPx, r.views[1].rmsPx});
+    if (frame % 15 == 0)
+      std::printf("figure8 frame %d: length %.2f mm (truth %.2f), RMS %.3f mm, %d iterations\n", frame,
+                  curve.length(), truth.length(), distanceToTruth(curve, truth).rms, r.iterations);
+  }
+  std::printf("figure8 frames 1-60: worst length error %.2f %%, worst RMS %.3f mm, worst residual %.2f px\n",
+              100 * worst, worstRms, worstResidual);
+  // Measured: length within 0.79 %, RMS up to 0.98 mm (the depth drifts),
+  // residual at most 0.15 px. Beyond frame 76 the fixed end's depth has
+  // drifted far enough for it to grow in depth (docs/thread-tracking.md).
+  EXPECT_LT(worst, 0.01);
+  EXPECT_LT(worstResidual, 0.5);
+  EXPECT_LT(worstRms, 1.5);
+}
+
 // The thread model as the initialisation would give it: one control point
 // per 8 mm of the curve.
 ThreadCurve coarse(const ThreadCurve& c) {

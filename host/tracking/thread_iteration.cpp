@@ -111,7 +111,7 @@ double totalEnergy(const ThreadCurve& curve, const RidgeField* fields, const geo
 // consistent where the end curves (a straight image line would leave it).
 double endMoveAlongCurve(const ThreadCurve& curve, bool atStart, const RidgeField* fields,
                          const geometry::View* views, const double* globalCutoff, const double* background,
-                         const ForceOptions& o) {
+                         const ForceOptions& o, double maxMm) {
   auto project = [&](double mm, int v) {
     const EndPosition e = positionBeyondEnd(curve, atStart, mm);
     geometry::CurveFrame f;
@@ -148,7 +148,46 @@ double endMoveAlongCurve(const ThreadCurve& curve, bool atStart, const RidgeFiel
     if (count > 0)
       cutoff[v] = std::clamp(0.5 * (sum / count + background[v]), 0.5 * globalCutoff[v], globalCutoff[v]);
   }
+  // The curve away from this end (more than kOwnMm along it), projected: a
+  // growing end that runs alongside it in both views (within kNearPx, the
+  // image tangents within acos(kParallel)) has doubled back onto the thread
+  // it belongs to, not found more of it; a crossing meets it at an angle.
+  constexpr double kOwnMm = 5.0, kNearPx = 2.0, kParallel = 0.8;
+  std::vector<geometry::FrameProjection> rest[2];
+  for (double s = kOwnMm; s < curve.length(); s += 0.5)
+    for (int v = 0; v < 2; ++v)
+      if (const auto p = project(-s, v)) rest[v].push_back(*p);
+  auto alongside = [&](const geometry::FrameProjection& p, int v) {
+    const auto t = imageTangent(p);
+    if (!t) return false;
+    for (const geometry::FrameProjection& r : rest[v]) {
+      if ((r.pixel - p.pixel).norm() >= kNearPx) continue;
+      const auto rt = imageTangent(r);
+      if (rt && std::abs(rt->dot(*t)) > kParallel) return true;
+    }
+    return false;
+  };
+  // Where the end's tangent turns towards a camera's ray (its image
+  // tangent shorter than half the curve's mean in that view), a growth
+  // would run in depth, unseen: the end may only shrink there.
+  bool mayGrow = true;
+  for (int v = 0; v < 2; ++v) {
+    double sum = 0.0;
+    for (const geometry::FrameProjection& r : rest[v]) sum += r.tangent.norm();
+    const auto p = project(0.0, v);
+    if (!rest[v].empty() && (!p || p->tangent.norm() < 0.5 * sum / static_cast<double>(rest[v].size())))
+      mayGrow = false;
+  }
   auto phi = [&](double mm) -> std::optional<double> {
+    if (mm > 0.0 && !mayGrow) return -1.0;
+    if (mm > 0.0) {
+      bool both = true;
+      for (int v = 0; v < 2 && both; ++v) {
+        const auto p = project(mm, v);
+        both = p && alongside(*p, v);
+      }
+      if (both) return -1.0;
+    }
     double sum = 0.0;
     for (int v = 0; v < 2; ++v) {
       const auto p = project(mm, v);
@@ -180,7 +219,7 @@ double endMoveAlongCurve(const ThreadCurve& curve, bool atStart, const RidgeFiel
     previous = *value;
     s = si;
   }
-  return o.endGain * step;
+  return std::clamp(o.endGain * step, -maxMm, maxMm);
 }
 
 // Control point post-processing (section 3.6.5): one knot in or out so
@@ -375,11 +414,17 @@ ThreadIterationResult iterate(const ThreadCurve& start, const Image& leftDirecti
       // Length change (section 3.6.3): the ends move along the curve, its
       // shape kept (thread_ends.hpp).
       for (int e = 0; e < 2; ++e)
-        endMm[e] = endMoveAlongCurve(curve, e == 0, fields, views, cutoff, background, o.forces);
+        endMm[e] =
+            endMoveAlongCurve(curve, e == 0, fields, views, cutoff, background, o.forces, o.sampleSpacingMm);
       endMove = std::max(std::abs(endMm[0]), std::abs(endMm[1]));
       if (endMove >= 0.1 * o.toleranceMm) {
         curve = moveEnds(curve, endMm[0], endMm[1]);
         energy = totalEnergy(curve, fields, views, cutoff, o.moveEnds, o.sampleSpacingMm);
+      }
+      // A new piece of curve needs the normal forces again.
+      if (endMove >= o.toleranceMm && normalDone) {
+        normalDone = false;
+        scale = 0.25;
       }
     }
     result.lastMoveMm = std::max(stepTaken ? move : 0.0, endMove);
