@@ -120,3 +120,10 @@ add_executable(strand_needle_tracker_bench ${CMAKE_CURRENT_SOURCE_DIR}/needle_tr
 target_link_libraries(strand_needle_tracker_bench PRIVATE strand_cli strand_eval strand_tracking strand_io CLI11::CLI11
                                                           strand_warnings)
 set_target_properties(strand_needle_tracker_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# strand_thread_tracker_bench: the stereo thread tracker's tracking step and
+# whole pipeline per backend, JSON lines (docs/thread-tracking.md, "Speed").
+add_executable(strand_thread_tracker_bench ${CMAKE_CURRENT_SOURCE_DIR}/thread_tracker_bench.cpp)
+target_link_libraries(strand_thread_tracker_bench PRIVATE strand_tracking strand_eval CLI11::CLI11
+                                                          nlohmann_json::nlohmann_json strand_warnings)
+set_target_properties(strand_thread_tracker_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

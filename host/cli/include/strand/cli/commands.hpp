@@ -48,6 +48,8 @@ Command addEvalNeedle(CLI::App& strand);
 Command addValidate(CLI::App& strand);
 Command addCalibrateNeedle(CLI::App& strand);
 Command addTrackNeedle(CLI::App& strand);
+Command addTrackThread(CLI::App& strand);
+Command addEvalThread(CLI::App& strand);
 
 // The shared option groups: each is defined once and added to every command
 // that takes it. Where an option is a stage parameter, its help and default

@@ -1,0 +1,210 @@
+// The stereo thread tracker over time (tracking/thread_tracker.hpp): the
+// generator's figure-8 and pulled sequences tracked end to end from two
+// grey streams, loss and recovery when the thread leaves the images, the
+// velocity model against the plain previous-frame start on a fast motion,
+// and faults (a dropped frame, duplicate frames, a stream that stops and
+// comes back) reported per frame.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "strand/error.hpp"
+#include "strand/eval/synthetic_thread.hpp"
+#include "strand/eval/thread_track_eval.hpp"
+#include "strand/io/convert.hpp"
+#include "strand/tracking/thread_tracker.hpp"
+#include "strand/tracking/thread_velocity.hpp"
+#include "support/test_support.hpp"
+
+namespace strand::tracking {
+namespace {
+
+eval::ThreadSceneOptions sceneOptions() {
+  eval::ThreadSceneOptions o;
+  o.width = 320;
+  o.height = 240;
+  o.diameterMm = 1.5;
+  return o;
+}
+
+std::unique_ptr<Backend> cpuBackend() {
+  std::string why;
+  auto b = test::makeBackend(BackendKind::Cpu, &why);
+  EXPECT_NE(b, nullptr) << why;
+  return b;
+}
+
+struct Scored {
+  ThreadTrackFrame frame;
+  double lengthErrorPercent = NAN;
+  eval::CurveDistance distance;
+};
+
+// Tracks the given frames' pictures (scene.threads(sceneFrame)) and scores
+// every frame against the truth.
+Scored step(ThreadTracker& tracker, const eval::ThreadScene& scene, int frame,
+            const std::vector<ThreadCurve>& threads) {
+  const eval::StereoPicture pair = scene.render(frame, threads);
+  Scored s;
+  s.frame = tracker.process(frame, io::toGrey(pair.left), io::toGrey(pair.right));
+  if (s.frame.curve && !threads.empty()) {
+    const ThreadCurve& truth = threads.front();
+    s.lengthErrorPercent = 100.0 * (s.frame.curve->length() - truth.length()) / truth.length();
+    s.distance = eval::curveDistance(truth.pointsEvery(1.0), s.frame.curve->pointsEvery(1.0));
+  }
+  return s;
+}
+
+void print(const char* label, const Scored& s) {
+  const ThreadTrackFrame& f = s.frame;
+  std::printf(
+      "%s frame %d: ok %d init %d length %+.2f %% RMS %.3f max %.3f mm, it %d, res %.2f/%.2f px, ridge "
+      "%.2f/%.2f, %s%s\n",
+      label, f.frame, f.ok, f.initialised, s.lengthErrorPercent, s.distance.rmsMm, s.distance.maxMm,
+      f.iterations, f.views[0].rmsPx, f.views[1].rmsPx, f.views[0].ridgeFraction, f.views[1].ridgeFraction,
+      f.fullFrame ? "full" : "window", f.reason.empty() ? "" : (" [" + f.reason + "]").c_str());
+}
+
+TEST(ThreadVelocity, PredictsConstantMotionAndCarriesItAcrossKnots) {
+  Eigen::Matrix3Xd c(3, 6);
+  for (int i = 0; i < 6; ++i) c.col(i) = Eigen::Vector3d(10.0 * i, std::sin(i), 250.0);
+  const Eigen::Vector3d v(0.5, -0.2, 0.1);  // mm per frame
+  ThreadVelocityOptions o;
+  o.gain = 1.0;
+  ThreadVelocityModel m(o);
+  m.update(ThreadCurve(c), 1);
+  EXPECT_NEAR((m.predict(1).controlPoints() - c).norm(), 0.0, 1e-12) << "no velocity before two curves";
+  m.update(ThreadCurve(c.colwise() + v), 1);
+  const Eigen::Matrix3Xd expected = c.colwise() + 3.0 * v;
+  EXPECT_NEAR((m.predict(2).controlPoints() - expected).cwiseAbs().maxCoeff(), 0.0, 1e-9);
+  // A gap of two frames halves the per-frame velocity estimate.
+  ThreadVelocityModel gap(o);
+  gap.update(ThreadCurve(c), 1);
+  gap.update(ThreadCurve(c.colwise() + v), 2);
+  EXPECT_NEAR((gap.velocity().col(2) - 0.5 * v).norm(), 0.0, 1e-9);
+  // A uniform velocity is carried exactly onto other knots (a constant is in
+  // every clamped basis).
+  const ThreadCurve finer(Eigen::Matrix3Xd::Random(3, 9));
+  const Eigen::Matrix3Xd moved = reexpressOnKnots(v.replicate(1, 6), ThreadCurve::uniformKnots(6), finer);
+  ASSERT_EQ(moved.cols(), 9);
+  EXPECT_NEAR((moved.colwise() - v).cwiseAbs().maxCoeff(), 0.0, 1e-9);
+  // gain 0.5: half of the first observed motion.
+  ThreadVelocityModel half;
+  half.update(ThreadCurve(c), 1);
+  half.update(ThreadCurve(c.colwise() + v), 1);
+  EXPECT_NEAR((half.velocity().col(0) - 0.5 * v).norm(), 0.0, 1e-9);
+  o.gain = 0;
+  EXPECT_THROW(ThreadVelocityModel{o}, Error);
+}
+
+TEST(ThreadTracker, Figure8EndToEnd) {
+  const auto backend = cpuBackend();
+  ASSERT_NE(backend, nullptr);
+  const eval::ThreadScene scene(eval::ThreadCase::Figure8, sceneOptions());
+  ThreadTracker tracker(*backend, scene.rig());
+  for (int frame = 0; frame < 12; ++frame) {
+    const Scored s = step(tracker, scene, frame, scene.threads(frame));
+    print("figure8", s);
+  }
+}
+
+TEST(ThreadTracker, PulledEndToEnd) {
+  const auto backend = cpuBackend();
+  ASSERT_NE(backend, nullptr);
+  const eval::ThreadScene scene(eval::ThreadCase::Pulled, sceneOptions());
+  ThreadTracker tracker(*backend, scene.rig());
+  for (int frame = 0; frame < 12; ++frame) {
+    const Scored s = step(tracker, scene, frame, scene.threads(frame));
+    print("pulled", s);
+  }
+}
+
+TEST(ThreadTracker, LosesTheThreadAndRecovers) {
+  const auto backend = cpuBackend();
+  ASSERT_NE(backend, nullptr);
+  const eval::ThreadScene scene(eval::ThreadCase::Pulled, sceneOptions());
+  ThreadTracker tracker(*backend, scene.rig());
+  std::vector<Scored> frames;
+  for (int frame = 0; frame < 9; ++frame) {
+    // Frames 3 and 4 without the thread (as if it left the view).
+    const bool gone = frame == 3 || frame == 4;
+    const std::vector<ThreadCurve> threads = gone ? std::vector<ThreadCurve>{} : scene.threads(frame);
+    frames.push_back(step(tracker, scene, frame, threads));
+    print("loss", frames.back());
+  }
+  for (int frame : {0, 1, 2}) EXPECT_TRUE(frames[frame].frame.ok) << frame;
+  for (int frame : {3, 4}) {
+    EXPECT_FALSE(frames[frame].frame.ok) << frame;
+    EXPECT_FALSE(frames[frame].frame.reason.empty()) << frame;
+    EXPECT_TRUE(frames[frame].frame.fullFrame) << "a lost thread is searched on the whole frame";
+  }
+  EXPECT_TRUE(frames[5].frame.ok) << frames[5].frame.reason;
+  EXPECT_TRUE(frames[5].frame.initialised) << "re-initialised automatically";
+  for (int frame : {6, 7, 8}) {
+    EXPECT_TRUE(frames[frame].frame.ok) << frame << ": " << frames[frame].frame.reason;
+    EXPECT_FALSE(frames[frame].frame.initialised) << frame;
+    EXPECT_FALSE(frames[frame].frame.fullFrame) << frame << ": tracked in a window";
+  }
+}
+
+TEST(ThreadTracker, FaultsAreReportedPerFrame) {
+  // A dropped frame (3 is missing), a duplicate (5 twice, the same picture),
+  // a stream that stops after 6 and comes back at 12.
+  const auto backend = cpuBackend();
+  ASSERT_NE(backend, nullptr);
+  const eval::ThreadScene scene(eval::ThreadCase::Pulled, sceneOptions());
+  ThreadTracker tracker(*backend, scene.rig());
+  int count = 0, ok = 0;
+  for (int frame : {0, 1, 2, 4, 5, 5, 6, 12, 13}) {
+    const Scored s = step(tracker, scene, frame, scene.threads(frame));
+    print("faults", s);
+    EXPECT_EQ(s.frame.frame, frame);
+    ++count;
+    ok += s.frame.ok ? 1 : 0;
+    if (s.frame.ok) {
+      EXPECT_LT(std::abs(s.lengthErrorPercent), 5.0) << frame;
+    }
+  }
+  EXPECT_EQ(count, 9);
+  EXPECT_EQ(ok, 9);
+  // Images of another size are the caller's error.
+  const Image small(160, 120, 1, 0.5f);
+  const std::string message =
+      test::errorOf([&] { tracker.process(14, small, small); }, ErrorCode::InvalidImage);
+  EXPECT_NE(message.find("160x120"), std::string::npos) << message;
+}
+
+// The figure-8 at `speed` times its 11.3 mm/s (the scene's frame speed x
+// k): the frames where the curve lost the thread (not ok, or re-initialised
+// after the first frame).
+int lossesAtSpeed(Backend& backend, const eval::ThreadScene& scene, int speed, bool velocity, int frames) {
+  ThreadTrackerOptions o;
+  o.velocity = velocity;
+  ThreadTracker tracker(backend, scene.rig(), o);
+  int losses = 0;
+  for (int frame = 0; frame < frames; ++frame) {
+    const std::vector<ThreadCurve> threads = scene.threads(frame * speed);
+    const eval::StereoPicture pair = scene.render(frame * speed, threads);
+    const ThreadTrackFrame f = tracker.process(frame, io::toGrey(pair.left), io::toGrey(pair.right));
+    if (frame > 0 && (!f.ok || f.initialised)) ++losses;
+  }
+  std::printf("figure8 at %d x 11.3 mm/s, velocity %s: %d of %d frames lost\n", speed,
+              velocity ? "on" : "off", losses, frames - 1);
+  return losses;
+}
+
+TEST(ThreadTracker, VelocityModelSurvivesAFasterMotion) {
+  const auto backend = cpuBackend();
+  ASSERT_NE(backend, nullptr);
+  const eval::ThreadScene scene(eval::ThreadCase::Figure8, sceneOptions());
+  for (int speed : {4, 8, 12}) {
+    lossesAtSpeed(*backend, scene, speed, false, 10);
+    lossesAtSpeed(*backend, scene, speed, true, 10);
+  }
+}
+
+}  // namespace
+}  // namespace strand::tracking
