@@ -252,6 +252,7 @@ Command addTrackThread(CLI::App& strand) {
       ->type_name("x,y");
   addBackendOptions(*app, args->device);
   addChannelOption(*app, args->channel);
+  args->frangi.cAutoByDefault = true;  // the tracker's default (docs/thread-tracking.md)
   addFrangiOptions(*app, args->frangi);
   addBlurOptions(*app, args->blur);
   addInt(*app, "--max-iterations", args->maxIterations, "curve iterations per frame at most")->type_name("N");
