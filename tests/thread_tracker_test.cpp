@@ -145,6 +145,30 @@ TEST(ThreadTracker, PulledEndToEnd) {
   }
 }
 
+TEST(ThreadTracker, EveryBackendTracksThePulledThread) {
+  const eval::ThreadScene scene(eval::ThreadCase::Pulled, sceneOptions());
+  std::vector<double> cpuLengths;
+  for (BackendKind kind : test::availableBackends()) {
+    std::string why;
+    const auto backend = test::makeBackend(kind, &why);
+    ASSERT_NE(backend, nullptr) << why;
+    ThreadTracker tracker(*backend, scene.rig());
+    for (int frame = 0; frame < 4; ++frame) {
+      const Scored s = step(tracker, scene, frame, scene.threads(frame));
+      print(toString(kind), s);
+      ASSERT_TRUE(s.frame.ok) << toString(kind) << " frame " << frame << ": " << s.frame.reason;
+      if (kind == BackendKind::Cpu) {
+        cpuLengths.push_back(s.frame.curve->length());
+      } else if (!cpuLengths.empty()) {
+        // The backends' segmentations agree to rounding; the curves follow.
+        EXPECT_NEAR(s.frame.curve->length(), cpuLengths[static_cast<std::size_t>(frame)],
+                    0.01 * cpuLengths[static_cast<std::size_t>(frame)])
+            << toString(kind) << " frame " << frame;
+      }
+    }
+  }
+}
+
 TEST(ThreadTracker, LosesTheThreadAndRecovers) {
   const auto backend = cpuBackend();
   ASSERT_NE(backend, nullptr);
