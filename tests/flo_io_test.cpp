@@ -74,6 +74,46 @@ TEST_F(FloIo, RoundTripIsExact) {
   EXPECT_EQ(std::memcmp(f.data(), g.data(), f.bytes()), 0);
 }
 
+// A fixture spelled out byte for byte: "PIEH", width 3, height 2 (int32,
+// little-endian; width first), then (u, v) per pixel, rows top to bottom.
+// A reader and a writer that both swapped width and height would pass the
+// round trip; neither passes this.
+std::vector<unsigned char> threeByTwoFixture() {
+  std::vector<unsigned char> b{'P', 'I', 'E', 'H', 3, 0, 0, 0, 2, 0, 0, 0};
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x)
+      for (const float v : {static_cast<float>(x + 10 * y), -0.5f * static_cast<float>(y)}) {
+        unsigned char f[4];
+        std::memcpy(f, &v, 4);  // little-endian host (x86, ARM)
+        b.insert(b.end(), f, f + 4);
+      }
+  return b;
+}
+
+TEST_F(FloIo, ReadsAFixtureWithKnownHeaderBytes) {
+  writeBytes("fixture.flo", threeByTwoFixture());
+  const Image g = io::readFlo(path("fixture.flo"));
+  ASSERT_EQ(g.width(), 3);
+  ASSERT_EQ(g.height(), 2);
+  ASSERT_EQ(g.channels(), 2);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x) {
+      EXPECT_EQ(g.at(x, y, 0), static_cast<float>(x + 10 * y)) << x << "," << y;
+      EXPECT_EQ(g.at(x, y, 1), -0.5f * static_cast<float>(y)) << x << "," << y;
+    }
+}
+
+TEST_F(FloIo, WritesTheFixtureByteForByte) {
+  Image f(3, 2, 2);
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 3; ++x) {
+      f.at(x, y, 0) = static_cast<float>(x + 10 * y);
+      f.at(x, y, 1) = -0.5f * static_cast<float>(y);
+    }
+  io::writeFlo(path("w.flo"), f);
+  EXPECT_EQ(readBytes("w.flo"), threeByTwoFixture());
+}
+
 TEST_F(FloIo, UnknownFlowMarkerIsKept) {
   Image f = field(4, 3);
   f.at(1, 1, 0) = 1e10f;

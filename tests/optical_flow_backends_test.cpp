@@ -73,12 +73,17 @@ TEST(OpticalFlowBackends, GpuBackendsMatchCpu) {
     std::string why;
     auto be = makeBackend(kind, &why);
     ASSERT_TRUE(be) << why;
+    const bool exactDriver = kind == BackendKind::OpenCL && be->info().api.find("PoCL") != std::string::npos;
     for (std::size_t i = 0; i < all.size(); ++i) {
       const Image got = estimateFlow(*be, all[i].pair.frame1, all[i].pair.frame2, all[i].params);
       ASSERT_EQ(got.channels(), 2);
       const double diff = eval::meanEndpointDifference(ref[i], got);
-      std::printf("    %s %s: mean endpoint difference to cpu %.2e px\n", toString(kind), all[i].name, diff);
-      EXPECT_LE(diff, eval::tolerance::kFlowMeanEndpointPx) << toString(kind) << " " << all[i].name;
+      std::printf("    %s %s: mean endpoint difference to cpu %.2e px%s\n", toString(kind), all[i].name, diff,
+                  exactDriver ? " (PoCL: must be exact)" : "");
+      // PoCL rounds as the cpu does (kernels/common.clh turns FP_CONTRACT
+      // off; the flow has no sqrt/exp/atan2): measured exactly 0, so exact.
+      EXPECT_LE(diff, exactDriver ? 0.0 : eval::tolerance::kFlowMeanEndpointPx)
+          << toString(kind) << " " << all[i].name;
       ++compared;
     }
   }

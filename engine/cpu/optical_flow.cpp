@@ -589,4 +589,28 @@ void opticalFlow(const float* frame1, const float* frame2, int width, int height
   }
 }
 
+namespace flow_pass {
+
+void blurRows(const float* src, float* dst, int w, int h, const std::vector<float>& taps, bool mirror) {
+  cpu::blurRows(src, dst, w, h, taps, Border{mirror});
+}
+
+void blurCols(const float* src, float* dst, int w, int h, const std::vector<float>& taps, bool mirror) {
+  cpu::blurCols(src, dst, w, h, taps, Border{mirror});
+}
+
+void downsample(const float* src, int ws, int hs, float* dst, int wd, int hd) {
+  cpu::downsample(src, ws, hs, dst, wd, hd);
+}
+
+void upsample(const float* coarse, int wc, int hc, float* fine, int wf, int hf) {
+  cpu::upsample(coarse, wc, hc, fine, wf, hf);
+}
+
+void gradient(const float* src, float* dx, float* dy, int w, int h, bool mirror) {
+  cpu::gradient(src, dx, dy, w, h, Border{mirror}, Rows{0, h});
+}
+
+}  // namespace flow_pass
+
 }  // namespace strand::cpu

@@ -31,6 +31,14 @@ inline constexpr double kFrangiStrongFraction = 0.01;
 // differs. Two scales with nearly equal responses can swap on one ulp.
 // Measured 0 on both drivers.
 inline constexpr double kFrangiScaleMismatch = 1e-3;
+// The same over every pixel, V = 0 included, where every scale ties and the
+// first must win (tests/frangi_backends_test.cpp, 128x96): how many indices
+// may differ. Measured 0 of 12288 on both drivers.
+inline constexpr int kFrangiScaleMismatchPixels = 0;
+// An image against the middle of its mirrored 3x3 tiling on one backend
+// (the reflect border), relative to max V: the same taps over the same
+// values in the same order. Measured 0 on cpu, lavapipe and PoCL: exact.
+inline constexpr double kFrangiTiling = 0.0;
 
 // Directional blur: per pixel d = min(|b - b_cpu|, |b + b_cpu|) / max |b_cpu|
 // (the blurred field is defined up to the sign of the vector).
@@ -54,6 +62,12 @@ inline constexpr double kBlurTensor = 2e-4;
 // Optical flow: mean endpoint difference to the cpu flow, pixels. Measured
 // 5.6e-7 px (lavapipe), 0 (PoCL).
 inline constexpr double kFlowMeanEndpointPx = 2e-6;
+// One pass of the flow (blur, gradient, downsample, upsample) against the cpu
+// pass on the same input, every pixel: max |p - p_cpu| / max(1, max |p_cpu|)
+// (tests/optical_flow_passes_test.cpp, 37x23, 75x53, 23x41, every level).
+// Measured 0 on both drivers: exact (one bilinear sample or one tap sum in
+// the cpu's order; no sqrt, exp or atan2).
+inline constexpr double kFlowPassRelative = 0.0;
 
 // Remap: max |r - r_cpu| / max(1, max |r_cpu|). Measured 0 on both drivers;
 // bilinear interpolation is 8 roundings of values <= 1.
