@@ -15,6 +15,12 @@
 namespace strand::geometry {
 namespace {
 
+// The largest rows or cols a calibration matrix may declare: P1 is 3x4, Q
+// 4x4, D at most 14 coefficients. OpenCV allocates rows x cols before it
+// reads `data`, so a huge declared size (found by fuzzing, tests/fuzz) must
+// be refused first.
+constexpr int kMaxMatrixSide = 16;
+
 // One open file being read; every failure names the file and the field.
 class Reader {
  public:
@@ -38,6 +44,14 @@ class Reader {
     cv::Mat m;
     try {
       if (!node.isMap()) fail(name, "not a matrix (expected !!opencv-matrix with rows, cols, dt, data)");
+      for (const char* side : {"rows", "cols"}) {
+        const cv::FileNode n = node[side];
+        if (!n.isInt()) fail(name, std::string(side) + " is not an integer");
+        if (const int v = static_cast<int>(n); v < 1 || v > kMaxMatrixSide) {
+          fail(name, std::string(side) + " = " + std::to_string(v) + ", not in 1.." +
+                         std::to_string(kMaxMatrixSide));
+        }
+      }
       node >> m;
     } catch (const cv::Exception& e) {
       fail(name, std::string("not a readable matrix: ") + e.err);

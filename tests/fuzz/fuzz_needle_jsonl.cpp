@@ -1,0 +1,7 @@
+// libFuzzer target: strand::fuzz::runNeedleJsonl (fuzz_readers.hpp).
+#include "fuzz/fuzz_readers.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  strand::fuzz::runNeedleJsonl(data, size);
+  return 0;
+}
