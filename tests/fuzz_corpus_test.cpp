@@ -79,6 +79,20 @@ TEST(FuzzFindings, AHugeDeclaredMatrixIsRefusedBeforeOpenCvAllocatesIt) {
   fs::remove(path);
 }
 
+// Found by fuzz_calibration: an XML file with NUL bytes inside made
+// OpenCV's XML parser dereference a null pointer (SIGSEGV, exit 139). Now
+// refused before parsing.
+TEST(FuzzFindings, AnXmlFileWithNulBytesIsRefusedNotASegfault) {
+  const fs::path path = corpusFolder("calibration") / "regression-xml-with-nul-bytes.xml";
+  try {
+    strand::geometry::readCamera(path.string());
+    ADD_FAILURE() << "read " << path;
+  } catch (const strand::Error& e) {
+    EXPECT_EQ(e.code(), strand::ErrorCode::Io);
+    EXPECT_NE(std::string(e.what()).find("NUL byte at offset 14"), std::string::npos) << e.what();
+  }
+}
+
 std::string targetName(const ::testing::TestParamInfo<strand::fuzz::Target>& target) {
   return target.param.name;
 }

@@ -121,6 +121,12 @@ cv::FileStorage openFileStorageForReading(const std::string& path) {
   require(in.good(), ErrorCode::Io, path, std::string("cannot open: ") + std::strerror(errno));
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   require(!in.bad(), ErrorCode::Io, path, "read failed");
+  // OpenCV's XML parser dereferences a null pointer on a NUL byte inside
+  // the text (SIGSEGV; found by fuzzing, tests/fuzz): text files hold none.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    throw Error(ErrorCode::Io, path,
+                "NUL byte at offset " + std::to_string(nul) + " (not a text calibration file)");
+  }
   const int depth = nestingDepth(text);
   require(depth <= kMaxNestingDepth, ErrorCode::InvalidArgument, path,
           "nesting is " + std::to_string(depth) + " levels deep, over the limit of " +
