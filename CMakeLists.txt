@@ -10,6 +10,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(STRAND_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# ThreadSanitizer: the concurrency tests only (tests/sanitizers/, docs/reliability.md).
+option(STRAND_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 option(STRAND_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STRAND_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
@@ -43,6 +45,11 @@ if(STRAND_SANITIZE)
   target_compile_options(strand_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                    -fno-sanitize-recover=undefined)
   target_link_options(strand_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(STRAND_SANITIZE_THREAD)
+  target_compile_options(strand_warnings INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(strand_warnings INTERFACE -fsanitize=thread)
 endif()
 
 set(STRAND_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)

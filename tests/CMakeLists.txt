@@ -95,3 +95,8 @@ add_test(NAME CApiExample COMMAND c_api_example)
 if(TARGET strand_python)
   add_subdirectory(python)
 endif()
+
+# The sanitizer trees' engine-only test binaries (make sanitize, make tsan).
+if(STRAND_SANITIZE OR STRAND_SANITIZE_THREAD)
+  add_subdirectory(sanitizers)
+endif()

@@ -1,5 +1,7 @@
 // Status codes and the per-thread last-error message.
+#include <cstring>
 #include <string>
+#include <type_traits>
 
 #include "boundary.hpp"
 
@@ -47,7 +49,12 @@ strand_status fail(strand_status status, const char* message) noexcept {
 extern "C" {
 
 const char* strand_status_string(strand_status status) {
-  switch (status) {
+  // A C caller may pass any int. Loading an enum outside its enumerators'
+  // range is undefined in C++ (UBSan, make sanitize), so read it as its
+  // underlying integer.
+  std::underlying_type_t<strand_status> code;
+  std::memcpy(&code, &status, sizeof code);
+  switch (code) {
     case STRAND_OK:
       return "ok";
     case STRAND_ERROR_INVALID_ARGUMENT:
