@@ -173,10 +173,13 @@ void requireWithinPixelCap(std::uint64_t width, std::uint64_t height, const std:
   const std::uint64_t cap = maxImagePixels();
   // Compared by division: a header's width * height can overflow 64 bits.
   const bool over = width != 0 && height > cap / width;
-  require(!over, ErrorCode::InvalidImage, what,
-          "image is " + std::to_string(width) + "x" + std::to_string(height) + " = " +
-              (height > UINT64_MAX / width ? std::string("over 2^64") : std::to_string(width * height)) +
-              " pixels, over the cap of " + std::to_string(cap) + " pixels (--max-pixels)");
+  // The message only when over: for a width of 0 (a header says so) its
+  // UINT64_MAX / width divided by zero, SIGFPE (found by fuzzing, tests/fuzz).
+  if (!over) return;
+  throw Error(ErrorCode::InvalidImage, what,
+              "image is " + std::to_string(width) + "x" + std::to_string(height) + " = " +
+                  (height > UINT64_MAX / width ? std::string("over 2^64") : std::to_string(width * height)) +
+                  " pixels, over the cap of " + std::to_string(cap) + " pixels (--max-pixels)");
 }
 
 }  // namespace strand::io
