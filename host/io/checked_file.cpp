@@ -171,6 +171,12 @@ std::string readTextFile(const std::string& path, const std::string& what) {
 cv::FileStorage openFileStorageForReading(const std::string& path) {
   const std::string text = readTextFile(path, "calibration files");
   require(!text.empty(), ErrorCode::Io, path, "file is empty");
+  // OpenCV's XML parser dereferences a null pointer on a NUL byte inside
+  // the text (SIGSEGV; found by fuzzing, tests/fuzz): text files hold none.
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    throw Error(ErrorCode::Io, path,
+                "NUL byte at offset " + std::to_string(nul) + " (not a text calibration file)");
+  }
   const int depth = nestingDepth(text);
   require(depth <= kMaxNestingDepth, ErrorCode::InvalidArgument, path,
           "nesting is " + std::to_string(depth) + " levels deep, over the limit of " +
