@@ -45,20 +45,14 @@ class ExitCodes : public test::CliFixture {
   ExitCodes() : CliFixture("strand_exit_codes_") {}
   void SetUp() override {
     CliFixture::SetUp();
-    cv::Mat img(96, 128, CV_8U);
-    cv::randu(img, 0, 255);
-    ASSERT_TRUE(cv::imwrite(path("a.png"), img));
-    ASSERT_TRUE(cv::imwrite(path("b.png"), img));
-  }
-  test::CliRun runHere(const std::string& args) const {
-    return test::runCommand("cd '" + dir_.string() + "' && timeout 60 " + binary_ + " " + args, dir_);
+    writeTwoNoisePngs();
   }
   void write(const std::string& name, const std::string& text) const {
     std::ofstream(path(name), std::ios::binary) << text;
   }
   // Exit 2, exactly one line, "strand: error: ..." mentioning `mention`.
   void expectOneLineBadInput(const std::string& args, const std::string& mention = "") const {
-    const test::CliRun r = runHere(args);
+    const test::CliRun r = runBounded(args);
     const std::string shown = args.size() > 300 ? args.substr(0, 300) + "..." : args;
     EXPECT_EQ(r.code, 2) << shown << "\n" << r.err.substr(0, 2000);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1)
@@ -99,9 +93,9 @@ class ExitCodes : public test::CliFixture {
 // can be meant (it is handed to the video reader on purpose).
 TEST_F(ExitCodes, EveryCommandsFileArgumentsGiveExit2AndOneLineForBrokenPaths) {
   makeBadFiles();
-  const test::CliRun synth = runHere("synth-needle --out sn --frames 4 --size 128x96 --quiet");
+  const test::CliRun synth = runBounded("synth-needle --out sn --frames 4 --size 128x96 --quiet");
   ASSERT_EQ(synth.code, 0) << synth.err;
-  const test::CliRun thread = runHere("synth-thread pattern --out st --frames 1 --size 128x96 --quiet");
+  const test::CliRun thread = runBounded("synth-thread pattern --out st --frames 1 --size 128x96 --quiet");
   ASSERT_EQ(thread.code, 0) << thread.err;
   write("p.csv", "xl,yl,xr,yr\n10,10,8,10\n");
   write("t.csv", "t\n0\n0.033\n0.066\n0.1\n");
@@ -192,7 +186,7 @@ TEST_F(ExitCodes, IntegersThatOpenCvWouldWrapAreRefused) {
   EXPECT_TRUE(io::findIntegerOutOfRange("{\"w\": -2147483649}"));
   EXPECT_TRUE(io::findIntegerOutOfRange("<w>4294967424</w>"));
 
-  const test::CliRun synth = runHere("synth-thread pattern --out st --frames 1 --size 128x96 --quiet");
+  const test::CliRun synth = runBounded("synth-thread pattern --out st --frames 1 --size 128x96 --quiet");
   ASSERT_EQ(synth.code, 0) << synth.err;
   std::string rig = readAll(path("st/rig.yml"));
   const auto at = rig.find("image_width: 128");

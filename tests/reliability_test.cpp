@@ -29,15 +29,7 @@ class Reliability : public test::CliFixture {
   Reliability() : CliFixture("strand_reliability_") {}
   void SetUp() override {
     CliFixture::SetUp();
-    cv::Mat img(96, 128, CV_8U);
-    cv::randu(img, 0, 255);
-    ASSERT_TRUE(cv::imwrite(path("a.png"), img));
-    ASSERT_TRUE(cv::imwrite(path("b.png"), img));
-  }
-  // A command run in the test's folder that must not hang: `timeout` ends
-  // it (exit 124) if it does.
-  test::CliRun runBounded(const std::string& args) const {
-    return test::runCommand("cd '" + dir_.string() + "' && timeout 60 " + binary_ + " " + args, dir_);
+    writeTwoNoisePngs();
   }
   void expectBoundedBadInput(const std::string& args, const std::string& mention) const {
     const test::CliRun r = runBounded(args);

@@ -37,10 +37,7 @@ class SafeWrites : public test::CliFixture {
   SafeWrites() : CliFixture("strand_safe_writes_") {}
   void SetUp() override {
     CliFixture::SetUp();
-    cv::Mat img(96, 128, CV_8U);
-    cv::randu(img, 0, 255);
-    ASSERT_TRUE(cv::imwrite(path("a.png"), img));
-    ASSERT_TRUE(cv::imwrite(path("b.png"), img));
+    writeTwoNoisePngs();
   }
   void TearDown() override {
     io::setMaxImagePixels(io::kDefaultMaxImagePixels);
@@ -65,13 +62,9 @@ class SafeWrites : public test::CliFixture {
     for (const std::string& name : names()) n += name[0] == '.' ? 1 : 0;
     return n;
   }
-  // A command run in the test's folder (relative paths).
-  test::CliRun runHere(const std::string& args) const {
-    return test::runCommand("cd '" + dir_.string() + "' && " + binary_ + " " + args, dir_);
-  }
   // A command that must be refused with exit 2 and one line naming `mention`.
   void expectRefusedAny(const std::string& args, const std::string& mention) const {
-    const test::CliRun r = runHere(args);
+    const test::CliRun r = runBounded(args);
     EXPECT_EQ(r.code, 2) << args << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one-line error: " << r.err;
     EXPECT_EQ(r.err.rfind("strand: error: ", 0), 0u) << r.err;
@@ -263,7 +256,7 @@ TEST_F(SafeWrites, ASecondOutputThatFailsLeavesTheFirstOutputsOldFile) {
   EXPECT_EQ(hiddenFiles(), 0u);
   // The same command with a writable --direction replaces both.
   fs::remove(path("d.tif"));
-  const test::CliRun ok = runHere("frangi a.png v.tif --direction d.tif --backend cpu");
+  const test::CliRun ok = runBounded("frangi a.png v.tif --direction d.tif --backend cpu");
   ASSERT_EQ(ok.code, 0) << ok.err;
   EXPECT_FALSE(read("v.tif") == before);
   EXPECT_EQ(io::readFloatTiffFile(path("d.tif")).channels(), 2);
@@ -359,7 +352,7 @@ TEST_F(SafeWrites, APngDeclaring32000x32000IsRefusedFromItsHeader) {
 
 TEST_F(SafeWrites, MaxPixelsSetsTheCap) {
   expectRefused("frangi a.png o.tif --max-pixels 12287", "128x96 = 12288 pixels, over the cap of 12287");
-  const test::CliRun ok = runHere("frangi a.png o.tif --max-pixels 12288 --backend cpu");
+  const test::CliRun ok = runBounded("frangi a.png o.tif --max-pixels 12288 --backend cpu");
   EXPECT_EQ(ok.code, 0) << ok.err;
   expectRefused("frangi a.png o.tif --max-pixels 0", "--max-pixels");
   expectRefused("frangi a.png o.tif --max-pixels 1e9", "expected a positive whole number");
@@ -375,7 +368,7 @@ TEST_F(SafeWrites, MaxPixelsSetsTheCap) {
 TEST_F(SafeWrites, EveryCommandThatReadsImagesTakesMaxPixels) {
   for (const char* command : {"frangi", "flow", "motion-segment", "validate", "bench", "demo", "rectify",
                               "eval-flow", "calibrate-mirror", "calibrate-stereo"}) {
-    const test::CliRun r = runHere(std::string(command) + " --help");
+    const test::CliRun r = runBounded(std::string(command) + " --help");
     EXPECT_EQ(r.code, 0) << command << ": " << r.err;
     EXPECT_NE(r.out.find("\n  --max-pixels N"), std::string::npos) << command << " --help:\n" << r.out;
   }

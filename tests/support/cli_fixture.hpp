@@ -30,6 +30,16 @@ class CliFixture : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   CliRun run(const std::string& args) const { return runCommand(binary_ + " " + args, dir_); }
+  // A command run in the test's folder that must not hang: `timeout` ends
+  // it (exit 124) if it does.
+  CliRun runBounded(const std::string& args) const {
+    return runCommand("cd '" + dir_.string() + "' && timeout 60 " + binary_ + " " + args, dir_);
+  }
+  // a.png and b.png: two readable 128x96 grey images in the test's folder.
+  void writeTwoNoisePngs() const {
+    writeNoisePng(dir_ / "a.png");
+    writeNoisePng(dir_ / "b.png");
+  }
   // Exit code 2 and one stderr line "strand: error: ..." that mentions `mention`.
   void expectBadInput(const std::string& args, const std::string& mention) const {
     const CliRun r = run(args);

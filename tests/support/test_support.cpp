@@ -7,6 +7,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "strand/device.hpp"
 #include "strand/error.hpp"
@@ -70,6 +74,12 @@ std::vector<std::string> nonEmptyLines(const std::string& text) {
   for (std::string l; std::getline(in, l);)
     if (!l.empty()) out.push_back(l);
   return out;
+}
+
+void writeNoisePng(const std::filesystem::path& path) {
+  cv::Mat img(96, 128, CV_8U);
+  cv::randu(img, 0, 255);
+  if (!cv::imwrite(path.string(), img)) throw std::runtime_error("cannot write " + path.string());
 }
 
 std::size_t filesIn(const std::filesystem::path& dir, const std::string& suffix) {

@@ -30,6 +30,10 @@ CliRun runCommand(const std::string& command, const std::filesystem::path& dir);
 
 // The non-empty lines of a command's output (JSON Lines records, say).
 std::vector<std::string> nonEmptyLines(const std::string& text);
+
+// A 128x96 8-bit grey PNG of uniform noise (cv::randu's fixed seed), the
+// input of the command-line tests that need any readable image.
+void writeNoisePng(const std::filesystem::path& path);
 // Regular files in dir whose name ends in suffix ("" counts them all); 0
 // when dir is not a folder.
 std::size_t filesIn(const std::filesystem::path& dir, const std::string& suffix = "");
