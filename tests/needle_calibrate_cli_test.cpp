@@ -3,7 +3,8 @@
 // exit code 2 with a one-line error for each bad input of issue 10 (a
 // kinematics CSV with a missing column, unsorted times or NaN, a calibration
 // YAML missing a field, frames of different sizes, a stream that does not
-// overlap the frames, too few usable detections).
+// overlap the frames, too few usable detections, no needle without a
+// nominal calibration).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -79,12 +80,16 @@ TEST_F(CalibrateNeedleCli, CalibratesASynthNeedleSequenceAndWritesTheYaml) {
   EXPECT_NE(text.out.find("frames: 40 read, 40 with kinematics"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("start from the nominal calibration"), std::string::npos) << text.out;
   EXPECT_EQ(nd::readKinematicParams(path("again.yml")).x_off, fitted.x_off);
-  // Without a nominal calibration the whole-image search finds tissue lines
-  // on this sequence: refused with the way out, nothing written.
-  expectBadInput("calibrate-needle --quiet --frames " + path("s/frames") + " --kinematics " +
-                     path("s/kinematics.csv") + " --fps 10 --out " + path("auto.yml"),
-                 "give --calibration");
-  EXPECT_FALSE(std::filesystem::exists(path("auto.yml")));
+  // Without a nominal calibration: the insertion search's tips.
+  const test::CliRun automatic =
+      run("calibrate-needle --frames " + path("s/frames") + " --kinematics " + path("s/kinematics.csv") +
+          " --fps 10 --out " + path("auto.yml") + " --json");
+  ASSERT_EQ(automatic.code, 0) << automatic.err;
+  const io::Json a = io::Json::parse(automatic.out);
+  EXPECT_EQ(a.at("start"), "detections");
+  EXPECT_EQ(a.at("detector"), "search");
+  EXPECT_GE(a.at("used").get<int>(), 20);
+  EXPECT_TRUE(std::filesystem::exists(path("auto.yml")));
 }
 
 TEST_F(CalibrateNeedleCli, BadKinematicsCsvIsExitTwoWithOneLine) {
@@ -109,6 +114,7 @@ TEST_F(CalibrateNeedleCli, BadCalibrationFramesAndOptionsAreExitTwoWithOneLine) 
   expectBadInput(args(frames, kin, "--calibration " + yaml), "'y_off': missing");
   expectBadInput(args(blankFrames("odd", 3, cv::Size(32, 48)), kin), "size");
   expectBadInput(args(frames, kin), "too few usable detections");
+  expectBadInput(args(frames, kin), "no needle found");
   expectBadInput(args(frames, kin, "--detector frangi"), "--detector");
   expectBadInput("calibrate-needle --quiet --frames " + frames + " --kinematics " + kin + " --out " +
                      path("out.yml") + " --timestamps " + write("ts.csv", "t\n0\n0.1\n"),

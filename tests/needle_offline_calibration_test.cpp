@@ -2,9 +2,14 @@
 // (tracking/needle/offline_calibration.hpp) on the ultrasound generator's
 // sequences: the fitted parameters put the forward map's tips at least twice
 // as close to the truth as the nominal (wrong) calibration did, with a
-// nominal calibration as the search region and without one; the feedback
+// nominal calibration as the search region and, at 160x160 on two seeds,
+// without one (the insertion search); a tissue sequence without a needle
+// refused; the feedback
 // interpolation at frame times; the refusals.
 #include <gtest/gtest.h>
+
+#include <cstdint>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -44,10 +49,10 @@ void expectError(F&& f, ErrorCode code, std::initializer_list<const char*> parts
 
 // Mean distance (px) between the forward map of `p` on the true feedback
 // and the truth tip, over the frames whose tip is in the tissue.
-double meanTipError(const eval::NeedleScene& scene, const KinematicParams& p) {
+double meanTipError(const eval::NeedleScene& scene, const KinematicParams& p, int frames = kFrames) {
   double sum = 0;
   int n = 0;
-  for (int f = 0; f < kFrames; ++f) {
+  for (int f = 0; f < frames; ++f) {
     const eval::NeedleFrameTruth t = scene.truth(f);
     if (!t.tipVisible) continue;
     sum += (forwardKinematics(p, t.feedback) - t.tip).norm();
@@ -57,10 +62,10 @@ double meanTipError(const eval::NeedleScene& scene, const KinematicParams& p) {
 }
 
 OfflineCalibrationResult calibrate(const eval::NeedleScene& scene, std::optional<KinematicParams> nominal,
-                                   const OfflineCalibrationOptions& options = {}) {
-  const double duration = (kFrames - 1) / scene.options().fps + 0.1;
+                                   const OfflineCalibrationOptions& options = {}, int frames = kFrames) {
+  const double duration = (frames - 1) / scene.options().fps + 0.1;
   OfflineKinematicCalibrator calibrator(scene.feedbackStream(duration), nominal, std::nullopt, options);
-  for (int f = 0; f < kFrames; ++f) calibrator.addFrame(f, scene.truth(f).t, scene.render(f));
+  for (int f = 0; f < frames; ++f) calibrator.addFrame(f, scene.truth(f).t, scene.render(f));
   return calibrator.finish();
 }
 
@@ -98,6 +103,52 @@ TEST(NeedleOfflineCalibration, HalvesTheNominalTipErrorWithRansac) {
   options.detector = CalibrationDetector::Ransac;
   const OfflineCalibrationResult r = calibrate(scene, scene.nominalParams(), options);
   expectHalvesTheNominalTipError(scene, r, "ransac, nominal region");
+}
+
+// Without a nominal calibration, on small sequences of two seeds: the
+// insertion search's tips, then the fit.
+TEST(NeedleOfflineCalibration, HalvesTheNominalTipErrorWithoutANominalCalibration) {
+  constexpr int kSmallFrames = 60;
+  for (const std::uint32_t seed : {2u, 5u}) {
+    eval::NeedleSceneOptions o;
+    o.width = o.height = 160;
+    o.fps = 10.0;
+    o.seed = seed;
+    const eval::NeedleScene scene(o);
+    const OfflineCalibrationResult r = calibrate(scene, std::nullopt, {}, kSmallFrames);
+    EXPECT_FALSE(r.fromNominal);
+    const double before = meanTipError(scene, scene.nominalParams(), kSmallFrames);
+    const double after = meanTipError(scene, r.fit.params, kSmallFrames);
+    std::printf(
+        "search, seed %u, 160x160: %d frames, %d found, %d used, %d inliers, residual %.2f px RMS (median "
+        "%.2f); mean tip error vs truth: nominal %.2f px -> calibrated %.2f px\n",
+        seed, r.framesRead, r.detected, r.used, r.fit.inliers, r.fit.rmsInlier, r.fit.medianResidual, before,
+        after);
+    EXPECT_GE(r.used, kSmallFrames / 2);
+    EXPECT_LE(after, 0.5 * before) << "seed " << seed;
+  }
+}
+
+// Layered tissue with fresh speckle each frame, drifting down with the
+// probe, and no needle: the search finds no line that advances with the
+// feedback length.
+TEST(NeedleOfflineCalibration, RefusesATissueSequenceWithoutANeedle) {
+  const eval::NeedleScene scene(sceneOptions());
+  const std::vector<FeedbackSample> stream = scene.feedbackStream(4.0);
+  cv::Mat layers(160, 160, CV_8UC1);
+  for (int r = 0; r < layers.rows; ++r) layers.row(r).setTo(r < 20 ? 10 : 60 + 40 * ((r / 17) % 3));
+  OfflineKinematicCalibrator calibrator(stream, std::nullopt, std::nullopt);
+  cv::RNG rng(7);
+  for (int f = 0; f < 40; ++f) {
+    cv::Mat frame, speckle(layers.size(), CV_8UC1);
+    const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 0, 0, 1, 0.1 * f);
+    cv::warpAffine(layers, frame, shift, layers.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    rng.fill(speckle, cv::RNG::NORMAL, 0, 12);
+    frame += speckle;
+    calibrator.addFrame(f, 0.1 * f, frame);
+  }
+  expectError([&] { (void)calibrator.finish(); }, ErrorCode::InvalidArgument,
+              {"too few usable detections", "no needle found"});
 }
 
 TEST(NeedleKinematicCalibration, FreeParametersMoveAndTheOthersHold) {

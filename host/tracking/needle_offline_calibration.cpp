@@ -41,6 +41,7 @@ void OfflineCalibrationOptions::validate() const {
   hough.validate();
   ransac.validate();
   fit.validate();
+  search.validate();
   require(std::isfinite(minConfidence) && minConfidence >= 0 && minConfidence <= 1,
           ErrorCode::InvalidArgument, "offlineCalibration.minConfidence", "must be in [0, 1]");
   require(std::isfinite(minDepth) && minDepth >= 0, ErrorCode::InvalidArgument, "offlineCalibration.minDepth",
@@ -149,31 +150,21 @@ void OfflineKinematicCalibrator::addFrame(int index, double t, const cv::Mat& gr
   const std::optional<ActuatorFeedback> feedback = feedbackAtTime(stream_, t);
   out.inTime = feedback.has_value();
   const double entryRow = *entryRow_;
-  if (feedback) {
-    NeedleLine reference;
-    HoughOptions hough = options_.hough;
-    WeightedRansacOptions ransac = options_.ransac;
-    if (nominal_) {
-      reference = kinematicLine(*nominal_, *feedback, entryRow);
-    } else {
-      // The whole image below the skin line: a reference from the entry
-      // row's left end at 45 degrees through the far corner's row, the angle
-      // test opened to 5..85 degrees (a needle inserted from the left; tissue
-      // interfaces lie near 0) and the entry test off.
-      const double depth = size_.height - 1.0 - entryRow;
-      reference = lineFromSegment({0.0, entryRow}, {std::max(depth, size_.width - 1.0), entryRow + depth});
-      reference.angle = std::numbers::pi / 4;
-      hough.maxAngleDifferenceDeg = ransac.maxAngleDifferenceDeg = 40.0;
-      hough.maxEntryDistance = ransac.maxEntryDistance = ransac.maxTipDistance =
-          static_cast<double>(size_.width + size_.height);
-    }
+  if (feedback && !nominal_) {
+    // Detected in finish(), across all frames.
+    kept_.push_back(grey.clone());
+    keptFeedback_.push_back(*feedback);
+    keptFrame_.push_back(frames_.size());
+    out.detection = noDetection("search", "no candidate near the line that advances with the length");
+  } else if (feedback) {
+    const NeedleLine reference = kinematicLine(*nominal_, *feedback, entryRow);
     if (reference.length > 1.0) {
-      NeedleDetection d = detectNeedleHough(grey, previous_, reference, hough);
+      NeedleDetection d = detectNeedleHough(grey, previous_, reference, options_.hough);
       if (options_.detector == CalibrationDetector::Ransac)
-        d = detectNeedleWeightedRansac(grey, previous_, reference, previousShaft_, d, ransac);
+        d = detectNeedleWeightedRansac(grey, previous_, reference, previousShaft_, d, options_.ransac);
       out.detection = d;
       if (d.ok) {
-        out.confidence = nominal_ ? detectionConfidence(d.line(), reference) : 1.0;
+        out.confidence = detectionConfidence(d.line(), reference);
         out.used = out.confidence >= options_.minConfidence && d.tip.y() >= entryRow + options_.minDepth;
         previousShaft_ = d.shaft;
       } else {
@@ -198,34 +189,59 @@ OfflineCalibrationResult OfflineKinematicCalibrator::finish() const {
   OfflineCalibrationResult r;
   r.frames = frames_;
   r.framesRead = static_cast<int>(frames_.size());
-  for (const OfflineFrame& f : frames_) {
-    r.framesInTime += f.inTime ? 1 : 0;
-    r.detected += f.detection.ok ? 1 : 0;
-  }
-  r.used = static_cast<int>(samples_.size());
+  for (const OfflineFrame& f : frames_) r.framesInTime += f.inTime ? 1 : 0;
   require(r.framesInTime > 0, ErrorCode::InvalidArgument, "kinematics",
           "the stream (capture times " + std::to_string(stream_.front().tCapture) + ".." +
               std::to_string(stream_.back().tCapture) + " s) does not overlap the frames (" +
               std::to_string(frames_.front().t) + ".." + std::to_string(frames_.back().t) + " s)");
+  std::vector<CalibrationSample> samples = samples_;
+  std::vector<double> angles = sampleAngles_;
+  std::vector<int> sampleFrames = sampleFrames_;
+  std::string searchFailure;
+  if (!nominal_) {
+    const InsertionSearchResult s =
+        searchInsertion(kept_, keptFeedback_, *entryRow_, options_.minDetections, options_.search);
+    if (!s.found) searchFailure = "; no needle found: " + s.reason;
+    for (std::size_t j = 0; s.found && j < kept_.size(); ++j) {
+      if (!s.tips[j]) continue;
+      OfflineFrame& f = r.frames[keptFrame_[j]];
+      const Eigen::Vector2d tip = *s.tips[j];
+      const double phi = keptFeedback_[j].angle_deg * kDegree + s.thetaOffRad;
+      const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
+      // The entry where the model's axis through the tip crosses the skin row.
+      const Eigen::Vector2d entry = std::abs(u.y()) > 1e-6
+                                        ? Eigen::Vector2d(tip - u * ((tip.y() - *entryRow_) / u.y()))
+                                        : Eigen::Vector2d(tip.x(), *entryRow_);
+      f.detection = straightDetection("search", entry, tip);
+      f.confidence = 1.0;
+      f.used = tip.y() >= *entryRow_ + options_.minDepth;
+      if (!f.used) continue;
+      samples.push_back({keptFeedback_[j], tip});
+      angles.push_back(phi);
+      sampleFrames.push_back(f.frame);
+    }
+  }
+  for (const OfflineFrame& f : r.frames) r.detected += f.detection.ok ? 1 : 0;
+  r.used = static_cast<int>(samples.size());
   require(r.used >= options_.minDetections, ErrorCode::InvalidArgument, "calibration",
           "too few usable detections: " + std::to_string(r.used) + " of " + count(r.framesRead, "frame") +
               " (" + std::to_string(r.framesInTime) + " with kinematics, " + std::to_string(r.detected) +
-              " detected), needs " + std::to_string(options_.minDetections));
+              " detected), needs " + std::to_string(options_.minDetections) + searchFailure);
   r.entryRow = *entryRow_;
-  r.samples = samples_;
-  r.sampleFrames = sampleFrames_;
+  r.samples = samples;
+  r.sampleFrames = sampleFrames;
   r.fromNominal = nominal_.has_value();
-  r.initial = nominal_ ? *nominal_ : initialParamsFromDetections(samples_, sampleAngles_);
+  r.initial = nominal_ ? *nominal_ : initialParamsFromDetections(samples, angles);
   std::vector<double> initialResiduals;
   double sum = 0.0;
-  for (const CalibrationSample& s : samples_) {
+  for (const CalibrationSample& s : samples) {
     initialResiduals.push_back((forwardKinematics(r.initial, s.feedback) - s.tip).norm());
     sum += initialResiduals.back() * initialResiduals.back();
   }
-  r.initialRms = std::sqrt(sum / static_cast<double>(samples_.size()));
+  r.initialRms = std::sqrt(sum / static_cast<double>(samples.size()));
   r.initialMedian = median(initialResiduals);
   double lo = 1e300, hi = -1e300;
-  for (const CalibrationSample& s : samples_) {
+  for (const CalibrationSample& s : samples) {
     lo = std::min(lo, s.feedback.angle_deg);
     hi = std::max(hi, s.feedback.angle_deg);
   }
@@ -240,7 +256,7 @@ OfflineCalibrationResult OfflineKinematicCalibrator::finish() const {
   }
   for (int i = 0; i < KinematicParams::kCount; ++i)
     if (fit.free[static_cast<std::size_t>(i)]) r.fitted.emplace_back(KinematicParams::names()[i]);
-  r.fit = calibrateKinematics(samples_, r.initial, fit);
+  r.fit = calibrateKinematics(samples, r.initial, fit);
   return r;
 }
 

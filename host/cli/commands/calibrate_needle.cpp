@@ -108,6 +108,8 @@ static int runCalibrateNeedle(const CalibrateNeedleArgs& args) {
   const nd::OfflineCalibrationResult r = calibrator.finish();
   nd::writeKinematicParams(*args.out, r.fit.params);
   const int outliers = static_cast<int>(r.samples.size()) - r.fit.inliers;
+  // Without a nominal calibration the tips are the insertion search's.
+  const char* detector = r.fromNominal ? nd::toString(options.detector) : "search";
 
   if (args.json) {
     io::Json j;
@@ -117,7 +119,7 @@ static int runCalibrateNeedle(const CalibrateNeedleArgs& args) {
     j["used"] = r.used;
     j["inliers"] = r.fit.inliers;
     j["outliers"] = outliers;
-    j["detector"] = nd::toString(options.detector);
+    j["detector"] = detector;
     j["entry_row"] = r.entryRow;
     j["start"] = r.fromNominal ? "nominal" : "detections";
     j["fitted"] = r.fitted;
@@ -133,7 +135,7 @@ static int runCalibrateNeedle(const CalibrateNeedleArgs& args) {
     return 0;
   }
   std::printf("frames: %d read, %d with kinematics, %d detected (%s), %d used\n", r.framesRead,
-              r.framesInTime, r.detected, nd::toString(options.detector), r.used);
+              r.framesInTime, r.detected, detector, r.used);
   std::printf(
       "residual: %.2f px RMS over %d inliers, median %.2f px, %d outlier%s (start from %s: RMS %.2f px, "
       "median %.2f px)\n",
@@ -163,15 +165,16 @@ Command addCalibrateNeedle(CLI::App& strand) {
       ->type_name("CSV");
   addText(*app, "--out", args->out, "the calibration YAML to write")->type_name("YML");
   addText(*app, "--calibration", args->calibration,
-          "the nominal calibration: the detectors' search region and the fit's start (default: the whole "
-          "image below the skin line, the start estimated from the detections)")
+          "the nominal calibration: the detectors' search region and the fit's start (default: the line "
+          "whose tip advances with the feedback length across the frames, the start estimated from it)")
       ->type_name("YML");
   addFloat(*app, "--fps", args->fps, "frame rate for the frames' capture times (image sequences)")
       ->type_name("N");
   addText(*app, "--timestamps", args->timestamps,
           "the frames' capture times: a CSV with a column t in seconds, one row per frame")
       ->type_name("CSV");
-  addText(*app, "--detector", args->detector, "the tip detector: hough or ransac")->type_name("NAME");
+  addText(*app, "--detector", args->detector, "the tip detector with --calibration: hough or ransac")
+      ->type_name("NAME");
   addFloat(*app, "--entry-row", args->entryRow,
            "the skin row in pixels (default: the largest rise of the row mean in the first frame's top half)")
       ->type_name("PX");

@@ -6,13 +6,11 @@
 //
 // Search region: with a nominal calibration, each frame's detector searches
 // around the nominal kinematic line (the region, angle and entry tests of
-// the detector). Without one, the reference is the whole image below the
-// skin line, from the row's left end at 45° with the angle test opened to
-// 5..85° (a needle inserted from the left; tissue interfaces lie near 0°)
-// and the entry test off, and the fit starts from the linear estimate of
-// the centre of rotation and p_l from the detected lines
-// (initialParamsFromDetections). On the generator's sequences that mode
-// picks tissue lines and is refused (p_l <= 0): give a nominal calibration.
+// the detector). Without one, the frames are kept and finish() finds the
+// needle as the line whose tip advances with the feedback length across
+// them (searchInsertion, insertion_search.hpp); its tips are the samples and
+// the fit starts from the linear estimate of the centre of rotation and p_l
+// (initialParamsFromDetections).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -21,6 +19,7 @@
 #include <vector>
 
 #include "strand/tracking/needle/hough_detector.hpp"
+#include "strand/tracking/needle/insertion_search.hpp"
 #include "strand/tracking/needle/kinematics.hpp"
 #include "strand/tracking/needle/kinematics_calibration.hpp"
 #include "strand/tracking/needle/kinematics_io.hpp"
@@ -39,6 +38,7 @@ struct OfflineCalibrationOptions {
   HoughOptions hough;
   WeightedRansacOptions ransac;
   CalibrationOptions fit;
+  InsertionSearchOptions search;  // without a nominal calibration
   // With chooseFree, finish() picks fit.free from the data: every parameter
   // but x_scale when the used samples' feedback angles span at least
   // minAngleSweepDeg; otherwise, with a nominal calibration, theta_off,
@@ -67,6 +67,8 @@ struct OfflineFrame {
   bool inTime = false;    // inside the kinematics stream's capture times
   bool used = false;      // kept as a calibration sample
   double confidence = 0;  // IoU with the nominal box; 1 without a nominal calibration
+  // Without a nominal calibration the detection is the insertion search's
+  // ("search"), filled in by finish().
   NeedleDetection detection;
 };
 
@@ -130,6 +132,10 @@ class OfflineKinematicCalibrator {
   std::vector<CalibrationSample> samples_;
   std::vector<double> sampleAngles_;
   std::vector<int> sampleFrames_;
+  // Without a nominal calibration: the in-time frames, for the search.
+  std::vector<cv::Mat> kept_;
+  std::vector<ActuatorFeedback> keptFeedback_;
+  std::vector<std::size_t> keptFrame_;  // index into frames_
 };
 
 }  // namespace strand::tracking::needle
