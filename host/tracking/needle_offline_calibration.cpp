@@ -212,10 +212,11 @@ OfflineCalibrationResult OfflineKinematicCalibrator::finish() const {
       const Eigen::Vector2d entry = std::abs(u.y()) > 1e-6
                                         ? Eigen::Vector2d(tip - u * ((tip.y() - *entryRow_) / u.y()))
                                         : Eigen::Vector2d(tip.x(), *entryRow_);
+      // A tip at the skin is where the shaft and the skin line merge.
+      if (tip.y() < *entryRow_ + options_.minDepth || (tip - entry).norm() < 1.0) continue;
       f.detection = straightDetection("search", entry, tip);
       f.confidence = 1.0;
-      f.used = tip.y() >= *entryRow_ + options_.minDepth;
-      if (!f.used) continue;
+      f.used = true;
       samples.push_back({keptFeedback_[j], tip});
       angles.push_back(phi);
       sampleFrames.push_back(f.frame);
