@@ -201,7 +201,11 @@ OfflineCalibrationResult OfflineKinematicCalibrator::finish() const {
   if (!nominal_) {
     const InsertionSearchResult s =
         searchInsertion(kept_, keptFeedback_, *entryRow_, options_.minDetections, options_.search);
-    if (!s.found) searchFailure = "; no needle found: " + s.reason;
+    if (!s.found)
+      searchFailure = "; no needle found: " + s.reason;
+    else
+      searchFailure = "; the insertion search's line has " + std::to_string(s.votes) +
+                      " tips, too few of them below the skin";
     for (std::size_t j = 0; s.found && j < kept_.size(); ++j) {
       if (!s.tips[j]) continue;
       OfflineFrame& f = r.frames[keptFrame_[j]];

@@ -34,7 +34,7 @@ struct InsertionSearchOptions {
   double backgroundFraction = 0.1;  // of the frames, the shortest lengths, as the background
   int minBackgroundFrames = 3;
   double blurSigma = 1.0;         // px, on the difference
-  int candidateSegments = 8;      // longest Hough segments per frame whose ends are candidates
+  int candidateSegments = 30;     // longest Hough segments per frame whose ends are candidates
   double minSegmentLength = 6.0;  // px
   int borderMargin = 3;           // px: segment ends this close to the border are no candidates
   double tolerance = 3.0;         // px, a frame's vote: candidate within this of the prediction
