@@ -122,13 +122,40 @@ TEST(ThreadInitialisation, PatternGivesTheThreadsLengthAndShape) {
       "pattern 320x240: %zu matches, chain %zu, length %.2f mm (truth %.2f), RMS to truth %.3f mm, fit RMS "
       "%.3f mm\n",
       init.points.size(), init.chains[0].size(), length, truth.length(), rms, init.fitRmsMm[0]);
-  // Measured at 320x240: 190.1 of 250.9 mm (0.76; the growth stops where the
-  // thread crosses itself, the top arc is missed), RMS 3.2 mm (integer
+  // Measured at 320x240: 187.9 of 250.9 mm (0.75; the growth stops where the
+  // thread crosses itself, the top arc is missed), RMS 3.5 mm (integer
   // pixels where the thread runs along the epipolar lines). The goal of
   // issue 9 (a few %, < 1 mm) is not met yet; these bounds keep what is.
   EXPECT_GT(length / truth.length(), 0.7);
   EXPECT_LT(length / truth.length(), 1.05);
   EXPECT_LT(rms, 4.5);
+}
+
+// The figure-8 and pulled threads at frame 0: the growth must cover the
+// whole thread, so that the tracker starts from its true length.
+void expectWholeThread(eval::ThreadCase c, const char* label, double maxLengthError, double maxRmsMm) {
+  const SegmentedPair s = segmentedScene(c, 320, 240);
+  const ThreadCurve truth = s.scene.threads(0).at(0);
+  const ThreadInitialisation init = initialiseThread(s.scene.rig(), s.left, s.right);
+  ASSERT_EQ(init.curves.size(), 1u);
+  const double length = init.curves[0].length();
+  const double rms = rmsDistance(init.curves[0], truth);
+  std::printf("%s 320x240: %zu matches, chain %zu, length %.2f mm (truth %.2f), RMS to truth %.3f mm\n",
+              label, init.points.size(), init.chains[0].size(), length, truth.length(), rms);
+  EXPECT_LT(std::fabs(length / truth.length() - 1), maxLengthError);
+  EXPECT_LT(rms, maxRmsMm);
+}
+
+// Measured: figure8 110.68 of 107.00 mm (+3.4 %, 40 matches), RMS 3.66 mm;
+// with the cost on V normalised by the image's maximum (before) the growth
+// stopped at L_max on the thread's weaker half: 29.43 mm. pulled 37.47 of
+// 40.00 mm (-6.3 %), RMS 1.71 mm (before 43.73 mm, +9.3 %).
+TEST(ThreadInitialisation, Figure8GrowsTheWholeThread) {
+  expectWholeThread(eval::ThreadCase::Figure8, "figure8", 0.05, 4.5);
+}
+
+TEST(ThreadInitialisation, PulledGrowsTheWholeThread) {
+  expectWholeThread(eval::ThreadCase::Pulled, "pulled", 0.08, 2.5);
 }
 
 TEST(ThreadInitialisation, BadSeedsAreInvalidArguments) {

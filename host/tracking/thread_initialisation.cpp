@@ -32,6 +32,9 @@ struct GrowingView {
   const geometry::Intrinsics* camera = nullptr;
   std::vector<double> cost, pathPx;
   std::vector<int> anchor;  // the match a pixel grew from
+  // Per match: the ridge's strength there (the strongest V of its 3x3),
+  // the scale of Eq. 3.3's cost for the pixels grown from it.
+  std::vector<double> anchorStrength;
   std::vector<char> settled;
   std::vector<Eigen::Vector2d> undistorted;
 
@@ -103,6 +106,18 @@ std::vector<EpipolarRidge> epipolarRidges(const Eigen::Matrix3d& F, const Growin
     }
     best.push_back({strongest, hi - lo});
   }
+  return best;
+}
+
+// The strongest V of the 3x3 window around p: the ridge's local strength
+// (a matched pixel may lie off the ridge's centre).
+double localStrength(const Image& v, const Eigen::Vector2i& p) {
+  float best = v.at(p.x(), p.y());
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int x = p.x() + dx, y = p.y() + dy;
+      if (x >= 0 && y >= 0 && x < v.width() && y < v.height()) best = std::max(best, v.at(x, y));
+    }
   return best;
 }
 
@@ -245,7 +260,11 @@ std::vector<StereoThreadPoint> growStereo(const geometry::StereoRig& rig, const 
         const bool takeOver = g.settled[k] && g.anchor[k] >= 0 && g.anchor[k] == points[g.anchor[i]].parent;
         if (g.settled[k] && !takeOver) continue;
         const bool diagonal = dx != 0 && dy != 0;
-        const double next = g.cost[i] + growthStepCost(vk, diagonal, options.growth.rho);
+        // V relative to the ridge's strength at the last match: a stretch
+        // where the whole thread is weaker (farther, thinner) is not cut
+        // off by L_max, which stays a limit on gaps along the ridge.
+        const double relative = std::min(1.0, vk / g.anchorStrength[g.anchor[i]]);
+        const double next = g.cost[i] + growthStepCost(relative, diagonal, options.growth.rho);
         if (next < g.cost[k] && next < options.growth.maxCost) {
           g.cost[k] = next;
           g.settled[k] = 0;
@@ -273,6 +292,9 @@ std::vector<StereoThreadPoint> growStereo(const geometry::StereoRig& rig, const 
       g.pathPx[i] = 0;
       g.anchor[i] = id;
       g.settled[i] = 1;
+      const double strength = localStrength(g.v, g.pixel(i));
+      g.anchorStrength.push_back(
+          std::max(strength, options.minRelativeStrength * (id == 0 ? strength : g.anchorStrength[0])));
       expand(view, i);
     }
     return id;
@@ -343,6 +365,9 @@ void ThreadInitialisationOptions::validate() const {
           "matchDistancePx must be >= 1, got " + std::to_string(matchDistancePx));
   require(std::isfinite(maxEpipolarErrorPx) && maxEpipolarErrorPx > 0, ErrorCode::InvalidArgument, kWhat,
           "maxEpipolarErrorPx must be > 0, got " + std::to_string(maxEpipolarErrorPx));
+  require(std::isfinite(minRelativeStrength) && minRelativeStrength > 0 && minRelativeStrength <= 1,
+          ErrorCode::InvalidArgument, kWhat,
+          "minRelativeStrength must be in (0, 1], got " + std::to_string(minRelativeStrength));
   require(std::isfinite(mmPerControlPoint) && mmPerControlPoint > 0, ErrorCode::InvalidArgument, kWhat,
           "mmPerControlPoint must be > 0, got " + std::to_string(mmPerControlPoint));
   require(std::isfinite(minCurveMm) && minCurveMm >= 0, ErrorCode::InvalidArgument, kWhat,

@@ -51,6 +51,8 @@ void ThreadLossRule::validate() const {
           ErrorCode::InvalidArgument, "loss minEnergyRatio", "must be in [0, 1]");
   require(std::isfinite(maxLengthJump) && maxLengthJump > 0, ErrorCode::InvalidArgument, "loss maxLengthJump",
           "must be > 0");
+  require(std::isfinite(maxReinitialisedResidualRatio) && maxReinitialisedResidualRatio >= 1,
+          ErrorCode::InvalidArgument, "loss maxReinitialisedResidualRatio", "must be >= 1");
 }
 
 ThreadTrackerOptions::ThreadTrackerOptions() {
@@ -213,10 +215,21 @@ bool ThreadTracker::initialise(ThreadTrackFrame& f, const Image& left, const Ima
     reference_ = old;
     return false;
   }
+  for (std::size_t v = 0; old && v < 2; ++v) {
+    const double limit = options_.loss.maxReinitialisedResidualRatio * old->residualPx[v];
+    if (f.views[v].rmsPx > limit) {
+      f.reason = std::string("re-initialisation: ") + viewName(static_cast<int>(v)) + " residual " +
+                 fixed(f.views[v].rmsPx) + " px > " + fixed(options_.loss.maxReinitialisedResidualRatio, 1) +
+                 " x the thread's " + fixed(old->residualPx[v]) + " px";
+      reference_ = old;
+      return false;
+    }
+  }
   Reference ref;
   for (std::size_t v = 0; v < 2; ++v) {
     ref.cutoff[v] = f.views[v].cutoff;
     ref.energy[v] = f.views[v].energy;
+    ref.residualPx[v] = f.views[v].rmsPx;
   }
   reference_ = ref;
   return true;

@@ -26,6 +26,11 @@ struct ThreadInitialisationOptions {
   GrowthOptions growth;             // Eq. 3.3 / Algorithm 2 in each image
   double matchDistancePx = 4.0;     // path length from the last match before the fronts match
   double maxEpipolarErrorPx = 1.5;  // Eq. 3.4: |x_l - x_l'| + |x_r - x_r'| at most this
+  // Eq. 3.3's V is taken relative to the ridge's strength at the last match
+  // (a thread is weaker where it is farther or thinner), but to no less
+  // than this share of the seed's: the tissue's weaker texture ridges stay
+  // as costly as with V relative to the seed alone.
+  double minRelativeStrength = 0.5;
   // The automatic seed's epipolar line may run at most this far along each
   // right ridge it meets (where the thread lies along the epipolar lines,
   // the match is ambiguous).

@@ -41,6 +41,11 @@ struct ThreadLossRule {
   // reference's: a curve off the thread sees weak or crossing ridges.
   double minEnergyRatio = 0.4;
   double maxLengthJump = 0.25;  // |length / previous length - 1|
+  // A re-initialisation after a loss is kept only if its residual is at
+  // most this many times the one the thread had at its own initialisation
+  // (the growth also finds chains on the tissue's texture, which the
+  // energy, relative to each frame's V, does not tell from a thread).
+  double maxReinitialisedResidualRatio = 3.0;
   void validate() const;
 };
 
@@ -100,7 +105,7 @@ class ThreadTracker {
 
  private:
   struct Reference {
-    std::array<double, 2> cutoff{}, energy{};
+    std::array<double, 2> cutoff{}, energy{}, residualPx{};
   };
   ThreadCurve predicted(int frame) const;
   std::pair<PixelWindow, PixelWindow> windowsFor(const ThreadCurve& curve, int frame) const;
