@@ -106,10 +106,10 @@ TEST(ThreadTracker, Figure8EndToEnd) {
   ASSERT_NE(backend, nullptr);
   const eval::ThreadScene scene(eval::ThreadCase::Figure8, sceneOptions());
   ThreadTracker tracker(*backend, scene.rig());
-  // Measured (printed): length +0.96 % at frame 0, -0.09 % .. +1.53 %
-  // over frames 0-11 (the 1 % is met on frames 0-9), RMS 2.5 mm at
-  // frame 0 falling to 0.7-0.9 mm. The ridge fraction is 0.77-0.85: the
-  // curve now covers the thread's weaker half too.
+  // Measured (printed): length +1.78 % at frame 0, -0.41 % .. +1.78 % over
+  // frames 0-11 (the 1 % holds on frames 3-10 only), RMS 2.85 mm at
+  // frame 0 falling to 1.0 mm. The ridge fraction is 0.77-0.85: the curve
+  // now covers the thread's weaker half too.
   for (int frame = 0; frame < 12; ++frame) {
     const Scored s = step(tracker, scene, frame, scene.threads(frame));
     print("figure8", s);
