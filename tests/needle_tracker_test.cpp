@@ -13,6 +13,7 @@
 #include "strand/eval/needle_eval.hpp"
 #include "strand/eval/synthetic_ultrasound.hpp"
 #include "strand/tracking/needle/needle_tracker.hpp"
+#include "support/needle_sequence.hpp"
 #include "support/test_support.hpp"
 
 namespace strand {
@@ -20,31 +21,11 @@ namespace {
 
 using namespace tracking::needle;
 
-constexpr int kFrames = 45;
-constexpr double kFps = 15.0;
-
-struct Sequence {
-  eval::NeedleScene scene;
-  std::vector<cv::Mat> frames;
-  std::vector<FeedbackSample> feedback;
-  std::vector<eval::NeedleTruthRecord> truth;
-};
-
+constexpr int kFrames = test::kNeedleFrames;
+constexpr double kFps = test::kNeedleFps;
+using Sequence = test::NeedleSequence;
 const Sequence& sequence() {
-  static const Sequence s = [] {
-    eval::NeedleSceneOptions o;
-    o.width = o.height = 160;
-    o.fps = kFps;
-    Sequence q{eval::NeedleScene(o), {}, {}, {}};
-    for (int f = 0; f < kFrames; ++f) {
-      q.frames.push_back(q.scene.render(f));
-      const eval::NeedleFrameTruth t = q.scene.truth(f);
-      q.truth.push_back({f, t.tip, t.angleDeg});
-    }
-    q.feedback = q.scene.feedbackStream((kFrames - 1) / kFps + 0.1);
-    return q;
-  }();
-  return s;
+  return test::needleSequence();
 }
 
 std::vector<TrackedNeedleFrame> track(const NeedleTrackerOptions& options,

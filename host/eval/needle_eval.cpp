@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 #include <unordered_map>
 
 #include "strand/error.hpp"
 #include "strand/io/checked_file.hpp"
+#include "strand/io/json_lines.hpp"
 
 namespace strand::eval {
 namespace {
@@ -20,16 +19,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The order of Table 4.1's columns; other detectors follow by name.
 constexpr const char* kKnownDetectors[] = {"hough", "ransac", "flow", "kinematics"};
 
-struct LineContext {
-  const std::string& path;
-  int line;
-  [[noreturn]] void fail(const std::string& message) const {
-    throw Error(ErrorCode::Io, path, "line " + std::to_string(line) + ": " + message);
-  }
-  void check(bool cond, const std::string& message) const {
-    if (!cond) fail(message);
-  }
-};
+using LineContext = io::JsonLine;
 
 const io::Json& field(const io::Json& object, const char* name, const LineContext& at,
                       const std::string& where) {
@@ -75,27 +65,6 @@ NeedleEstimate estimate(const io::Json& object, const LineContext& at, const std
   return e;
 }
 
-// Calls onRecord(object, context) for every non-blank line, each a JSON
-// object.
-template <typename F>
-void readJsonLines(const std::string& path, F&& onRecord) {
-  std::istringstream in(io::readTextFile(path, "a JSON Lines file"));
-  std::string text;
-  int number = 0, records = 0;
-  while (std::getline(in, text)) {
-    ++number;
-    if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c) != 0; })) continue;
-    const LineContext at{path, number};
-    io::Json j = io::Json::parse(text, nullptr, false);
-    at.check(!j.is_discarded(), "not valid JSON");
-    at.check(j.is_object(), "not a JSON object");
-    onRecord(j, at);
-    ++records;
-  }
-  require(!in.bad(), ErrorCode::Io, path, "read failed");
-  require(records > 0, ErrorCode::Io, path, "no records (empty file)");
-}
-
 struct Stats {
   double mean = kNaN, sd = kNaN;
 };
@@ -127,11 +96,11 @@ io::Json numberOrNull(double v) {
 std::vector<NeedleTrackRecord> readNeedleTrack(const std::string& path) {
   std::vector<NeedleTrackRecord> out;
   std::unordered_map<int, int> seen;  // frame -> line
-  readJsonLines(path, [&](const io::Json& j, const LineContext& at) {
+  io::readJsonLines(path, "a JSON Lines file", [&](const io::Json& j, const LineContext& at) {
     NeedleTrackRecord r;
-    r.line = at.line;
+    r.line = at.number;
     r.frame = frameNumber(j, at);
-    const auto [it, fresh] = seen.emplace(r.frame, at.line);
+    const auto [it, fresh] = seen.emplace(r.frame, at.number);
     at.check(fresh, "frame " + std::to_string(r.frame) + " repeated (first on line " +
                         std::to_string(it->second) + ")");
     r.fused = estimate(j, at, "");
@@ -150,10 +119,10 @@ std::vector<NeedleTrackRecord> readNeedleTrack(const std::string& path) {
 std::vector<NeedleTruthRecord> readNeedleTruth(const std::string& path) {
   std::vector<NeedleTruthRecord> out;
   std::unordered_map<int, int> seen;
-  readJsonLines(path, [&](const io::Json& j, const LineContext& at) {
+  io::readJsonLines(path, "a JSON Lines file", [&](const io::Json& j, const LineContext& at) {
     NeedleTruthRecord r;
     r.frame = frameNumber(j, at);
-    const auto [it, fresh] = seen.emplace(r.frame, at.line);
+    const auto [it, fresh] = seen.emplace(r.frame, at.number);
     at.check(fresh, "frame " + std::to_string(r.frame) + " repeated (first on line " +
                         std::to_string(it->second) + ")");
     r.tip = point(j, "tip", at, "");

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
@@ -11,39 +10,14 @@
 #include "strand/error.hpp"
 #include "strand/io/checked_file.hpp"
 #include "strand/io/json.hpp"
+#include "strand/io/json_lines.hpp"
 
 namespace strand::eval {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-struct Line {
-  std::string path;
-  int number = 0;
-  std::string where() const { return path + ":" + std::to_string(number); }
-  void check(bool ok, const std::string& message) const { require(ok, ErrorCode::Io, where(), message); }
-};
-
-template <typename F>
-void readJsonLines(const std::string& path, F&& onRecord) {
-  io::requireRegularFile(path);
-  std::ifstream in(path);
-  require(in.good(), ErrorCode::Io, path, "cannot open");
-  std::string text;
-  int number = 0, records = 0;
-  while (std::getline(in, text)) {
-    ++number;
-    if (std::all_of(text.begin(), text.end(), [](unsigned char c) { return std::isspace(c) != 0; })) continue;
-    const Line at{path, number};
-    io::Json j = io::Json::parse(text, nullptr, false);
-    at.check(!j.is_discarded(), "not valid JSON");
-    at.check(j.is_object(), "not a JSON object");
-    onRecord(j, at);
-    ++records;
-  }
-  require(!in.bad(), ErrorCode::Io, path, "read failed");
-  require(records > 0, ErrorCode::Io, path, "no records (empty file)");
-}
+using Line = io::JsonLine;
 
 int frameOf(const io::Json& j, const Line& at, std::set<int>& seen) {
   at.check(j.contains("frame") && j["frame"].is_number_integer(), "no integer 'frame'");
@@ -79,7 +53,7 @@ Eigen::Matrix3Xd points(const io::Json& j, const Line& at) {
 std::vector<TrackedThreadRecord> readThreadTrack(const std::string& path) {
   std::vector<TrackedThreadRecord> out;
   std::set<int> seen;
-  readJsonLines(path, [&](const io::Json& j, const Line& at) {
+  io::readJsonLines(path, "a JSON Lines file", [&](const io::Json& j, const Line& at) {
     TrackedThreadRecord r;
     r.frame = frameOf(j, at, seen);
     at.check(j.contains("ok") && j["ok"].is_boolean(), "no boolean 'ok'");
@@ -97,7 +71,7 @@ std::vector<TrackedThreadRecord> readThreadTrack(const std::string& path) {
 std::vector<TrueThreadsRecord> readThreadTruth(const std::string& path) {
   std::vector<TrueThreadsRecord> out;
   std::set<int> seen;
-  readJsonLines(path, [&](const io::Json& j, const Line& at) {
+  io::readJsonLines(path, "a JSON Lines file", [&](const io::Json& j, const Line& at) {
     TrueThreadsRecord r;
     r.frame = frameOf(j, at, seen);
     at.check(j.contains("threads") && j["threads"].is_array(), "no array 'threads'");

@@ -258,6 +258,22 @@ void requireFrameSize(const Image& image, int width, int height, const char* wha
 
 }  // namespace
 
+bool ThreadTracker::reinitialise(ThreadTrackFrame& f, const Image& left, const Image& right) {
+  const std::string lostReason = f.reason;
+  const bool ok = initialise(f, left, right);
+  if (!ok && !lostReason.empty()) f.reason = lostReason + "; re-" + f.reason;
+  return ok;
+}
+
+void ThreadTracker::conclude(ThreadTrackFrame& f, bool ok) {
+  if (ok) {
+    accept(f);
+  } else {
+    lose();
+  }
+  f.ok = ok;
+}
+
 ThreadTrackFrame ThreadTracker::process(int frame, const Image& leftGrey, const Image& rightGrey) {
   const auto start = Clock::now();
   requireFrameSize(leftGrey, width_, height_, "left image");
@@ -281,7 +297,6 @@ ThreadTrackFrame ThreadTracker::process(int frame, const Image& leftGrey, const 
   f.fullFrame = fields.leftWindow == PixelWindow{0, 0, width_, height_};
   bool ok = prediction && iterateAndCheck(f, *prediction, fields.left, fields.right, curve_->length());
   if (!ok) {
-    const std::string lostReason = f.reason;
     if (!f.fullFrame) {
       fields = segmenter_.segment(leftGrey, rightGrey);
       f.ms["segment"] += fields.ms;
@@ -289,15 +304,9 @@ ThreadTrackFrame ThreadTracker::process(int frame, const Image& leftGrey, const 
       f.leftWindow = fields.leftWindow;
       f.rightWindow = fields.rightWindow;
     }
-    ok = initialise(f, fields.left, fields.right);
-    if (!ok && !lostReason.empty()) f.reason = lostReason + "; re-" + f.reason;
+    ok = reinitialise(f, fields.left, fields.right);
   }
-  if (ok) {
-    accept(f);
-  } else {
-    lose();
-  }
-  f.ok = ok;
+  conclude(f, ok);
   f.ms["total"] = msSince(start);
   return f;
 }
@@ -314,17 +323,8 @@ ThreadTrackFrame ThreadTracker::track(int frame, const Image& leftField, const I
   if (curve_) prediction = predicted(frame);
   f.ms["predict"] = msSince(predictStart);
   bool ok = prediction && iterateAndCheck(f, *prediction, leftField, rightField, curve_->length());
-  if (!ok) {
-    const std::string lostReason = f.reason;
-    ok = initialise(f, leftField, rightField);
-    if (!ok && !lostReason.empty()) f.reason = lostReason + "; re-" + f.reason;
-  }
-  if (ok) {
-    accept(f);
-  } else {
-    lose();
-  }
-  f.ok = ok;
+  if (!ok) ok = reinitialise(f, leftField, rightField);
+  conclude(f, ok);
   f.ms["total"] = msSince(start);
   return f;
 }

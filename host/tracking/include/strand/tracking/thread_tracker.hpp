@@ -113,6 +113,10 @@ class ThreadTracker {
   bool iterateAndCheck(ThreadTrackFrame& f, const ThreadCurve& start, const Image& left, const Image& right,
                        const std::optional<double>& previousLength);
   bool initialise(ThreadTrackFrame& f, const Image& left, const Image& right);
+  // After a failed iteration: initialise on the fields, keeping why it was lost in f.reason.
+  bool reinitialise(ThreadTrackFrame& f, const Image& left, const Image& right);
+  // Keeps the curve (ok) or drops it, and closes the frame's record.
+  void conclude(ThreadTrackFrame& f, bool ok);
   void accept(const ThreadTrackFrame& f);
   void lose();
 
