@@ -32,8 +32,8 @@ int runCli(int argc, char** argv) {
         addEvalBlur(app),    addCalibrateStereo(app), addCalibrateMirror(app), addFlow(app),
         addEvalFlow(app),    addEvalFrangi(app),      addMotionSegment(app),   addRectify(app),
         addTriangulate(app), addSynthThread(app),     addSynthNeedle(app),     addValidate(app),
-        addEvalNeedle(app),  addCalibrateNeedle(app), addTrackNeedle(app),
-        addTrackThread(app), addEvalThread(app)};
+        addEvalNeedle(app),  addCalibrateNeedle(app), addTrackNeedle(app),     addTrackThread(app),
+        addEvalThread(app)};
     for (const Command& c : commands) c.app->group("Commands");
 
     const std::string first = argc < 2 ? "" : argv[1];
