@@ -29,10 +29,11 @@ set(sanitize -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-o
 # The readers and what they call. A reader moved to another file shows here
 # as a link error naming it.
 add_library(strand_fuzz_readers STATIC
-  ${root}/engine/core/error.cpp ${root}/engine/core/image.cpp
+  ${root}/engine/core/error.cpp ${root}/engine/core/image.cpp ${root}/engine/core/flow_colour.cpp
   ${root}/host/io/atomic_file.cpp ${root}/host/io/checked_file.cpp ${root}/host/io/convert.cpp
   ${root}/host/io/flo_io.cpp ${root}/host/io/float_tiff.cpp ${root}/host/io/image_header.cpp
-  ${root}/host/io/image_io.cpp ${root}/host/io/json.cpp
+  ${root}/host/io/image_io.cpp ${root}/host/io/json.cpp ${root}/host/io/json_lines.cpp
+  ${root}/host/io/library_messages.cpp
   ${root}/host/geometry/camera_model.cpp ${root}/host/geometry/mirror.cpp ${root}/host/geometry/rig_io.cpp
   ${root}/host/geometry/triangulation.cpp ${root}/host/tracking/needle_line.cpp
   ${root}/host/tracking/needle_kinematics.cpp ${root}/host/tracking/needle_kinematics_io.cpp
