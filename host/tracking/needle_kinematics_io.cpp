@@ -35,6 +35,15 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return out;
 }
 
+// A data row's fields; every row has as many as the header.
+std::vector<std::string> rowFields(const std::string& line, std::size_t width, const std::string& path,
+                                   const std::string& where) {
+  std::vector<std::string> fields = splitCsv(line);
+  require(fields.size() == width, ErrorCode::Io, path,
+          where + ": expected " + std::to_string(width) + " fields, got " + std::to_string(fields.size()));
+  return fields;
+}
+
 }  // namespace
 
 KinematicParams readKinematicParams(const std::string& path) {
@@ -91,11 +100,8 @@ std::vector<FeedbackSample> readFeedbackCsv(const std::string& path, RowFaults f
   std::vector<FeedbackSample> out;
   for (int number = 2; std::getline(in, line); ++number) {
     if (trim(line).empty()) continue;
-    const std::vector<std::string> fields = splitCsv(line);
     const std::string where = "line " + std::to_string(number);
-    require(fields.size() == header.size(), ErrorCode::Io, path,
-            where + ": expected " + std::to_string(header.size()) + " fields, got " +
-                std::to_string(fields.size()));
+    const std::vector<std::string> fields = rowFields(line, header.size(), path, where);
     double value[4];
     for (int c = 0; c < 4; ++c) {
       const std::string& text = fields[static_cast<std::size_t>(column[c])];
@@ -152,11 +158,8 @@ std::vector<double> readFrameTimesCsv(const std::string& path, RowFaults faults)
   std::vector<double> times;
   for (int number = 2; std::getline(in, line); ++number) {
     if (trim(line).empty()) continue;
-    const std::vector<std::string> fields = splitCsv(line);
     const std::string where = "line " + std::to_string(number);
-    require(fields.size() == header.size(), ErrorCode::Io, path,
-            where + ": expected " + std::to_string(header.size()) + " fields, got " +
-                std::to_string(fields.size()));
+    const std::vector<std::string> fields = rowFields(line, header.size(), path, where);
     const std::string& text = fields[static_cast<std::size_t>(column)];
     char* end = nullptr;
     errno = 0;
